@@ -1,0 +1,169 @@
+"""Forward kinematics: the pose from cable lengths (or motor angles).
+
+Two families:
+
+* :func:`fk` - Levenberg-Marquardt with the analytic Jacobian ``dL/dq = -W^T G(q)``, warm
+  started from a guess, for every robot (pulleys included). It never returns a wrong pose
+  silently: the result carries ``converged``, ``iterations`` and ``residual`` (largest
+  cable-length mismatch, m).
+* :func:`fk_closed_form` - exact solutions for point-exit translational robots with four
+  cables: the planar 4-cable robot (linear least squares on differences of squared
+  lengths) and the suspended 4-cable robot of seed 004 (three cables give the position, the
+  fourth is a consistency check).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InputError, KinematicsError
+from ..model.robot import Robot
+from ..model.spec import Motion
+from . import _kernels as K
+from .motor import lengths_from_motor_angles
+from .poses import as_poses
+
+
+@dataclass(frozen=True)
+class FKResult:
+    """Forward kinematics of a batch (leading dimensions ``...``).
+
+    Attributes
+    ----------
+    pose : (..., n) solution (m, rad); the last iterate when not converged.
+    converged : (...) bool, residual below the tolerance.
+    iterations : (...) int, solver iterations (0 for closed form).
+    residual : (...) float, largest |L(pose) - lengths| (m).
+    """
+
+    pose: np.ndarray
+    converged: np.ndarray
+    iterations: np.ndarray
+    residual: np.ndarray
+
+
+def _lengths(robot: Robot, lengths: object) -> np.ndarray:
+    L = np.asarray(lengths, dtype=float)
+    if L.ndim == 0 or L.shape[-1] != robot.n_cables:
+        got = L.shape[-1] if L.ndim else 1
+        raise InputError(f"lengths of robot {robot.name!r} need {robot.n_cables} values "
+                         f"(one per cable), got {got}")
+    if not np.all(np.isfinite(L)) or np.any(L <= 0):
+        raise InputError("lengths must be finite and positive (metres)")
+    return L
+
+
+def fk(robot: Robot, lengths: object, guess: object | None = None, *, max_iter: int = 100,
+       tol: float = 1e-10) -> FKResult:
+    """Numerical forward kinematics of cable lengths (..., m).
+
+    Parameters
+    ----------
+    lengths : array_like (..., m)
+        Cable lengths (m).
+    guess : array_like (..., n) or (n,), optional
+        Warm start (default: the robot's home pose).
+    max_iter : int
+        Iteration bound per pose.
+    tol : float
+        Convergence tolerance on the largest cable-length residual (m). With measured,
+        inconsistent lengths of a redundant robot the residual cannot reach zero: raise
+        ``tol`` to the measurement accuracy.
+
+    Returns
+    -------
+    FKResult
+    """
+    if max_iter < 1:
+        raise InputError("max_iter must be >= 1")
+    if not tol > 0:
+        raise InputError("tol must be > 0")
+    L = _lengths(robot, lengths)
+    lead = L.shape[:-1]
+    n, m = robot.n_dof, robot.n_cables
+    Lf = np.ascontiguousarray(L.reshape(-1, m))
+    N = Lf.shape[0]
+    if guess is None:
+        Q = np.tile(robot.home_pose, (N, 1))
+    else:
+        g = as_poses(robot, guess, check_bounds=False, name="guess")
+        Q = np.ascontiguousarray(np.broadcast_to(g, lead + (n,)).reshape(N, n), dtype=float)
+    iters = np.empty(N, np.int64)
+    resid = np.empty(N)
+    stat = np.empty(N, np.bool_)
+    K.fk_batch(robot.motion.code, Lf, robot.geom, Q, max_iter, tol, iters, resid, stat,
+               K.workspace_size(n, m))
+    conv = resid <= tol
+    return FKResult(Q.reshape(lead + (n,)), conv.reshape(lead), iters.reshape(lead),
+                    resid.reshape(lead))
+
+
+def fk_from_motor_angles(robot: Robot, motor_angles: object, guess: object | None = None,
+                         **kwargs: float) -> FKResult:
+    """FK from motor angles (..., m) in rad: angles -> lengths -> pose (as seed 000 measures)."""
+    return fk(robot, lengths_from_motor_angles(robot, motor_angles), guess, **kwargs)
+
+
+def has_closed_form(robot: Robot) -> bool:
+    """True for point-exit translational robots with 4 cables (planar or spatial)."""
+    return (robot.motion in (Motion.planar_point, Motion.spatial_point)
+            and robot.n_cables == 4 and not robot.has_pulleys)
+
+
+def fk_closed_form(robot: Robot, lengths: object, *, tol: float = 1e-9) -> FKResult:
+    """Closed-form FK of a 4-cable translational robot with point exits.
+
+    Notes
+    -----
+    With ``c_i = a_i - b_i`` (the attachment offsets do not rotate),
+    ``|p - c_i|^2 = L_i^2``. Subtracting the first equation from the others gives the linear
+    system ``2 (c_i - c_1)^T p = L_1^2 - L_i^2 + |c_i|^2 - |c_1|^2``.
+
+    * planar (x, y): three equations in two unknowns, solved by least squares; the
+      consistency residual is reported.
+    * spatial (x, y, z), seed 004 sec. III-B: cables 1-3 give the position. If the three
+      centres' differences span only x-y (all exits at one height, as ARAS-CAM) the linear
+      system gives (x, y) and ``z = z_1 - sqrt(L_1^2 - (x - x_1)^2 - (y - y_1)^2)`` (the
+      platform hangs below); in general it is sphere trilateration, taking the solution
+      below the plane of the three centres. Cable 4 is the consistency check: its length
+      mismatch enters ``residual``.
+    """
+    if not has_closed_form(robot):
+        raise KinematicsError(f"robot {robot.name!r} has no closed-form FK (needs 4 cables, "
+                              "point exits, translational motion); use fk()")
+    L = _lengths(robot, lengths)
+    c = (robot.anchors - robot.attachments)[:, : robot.motion.n_position]
+    if robot.motion is Motion.planar_point:
+        A = 2.0 * (c[1:] - c[0])
+        rhs = (L[..., :1] ** 2 - L[..., 1:] ** 2) + (c[1:] ** 2).sum(1) - (c[0] ** 2).sum()
+        p = np.einsum("ij,...j->...i", np.linalg.pinv(A), rhs)
+    else:
+        p = _trilaterate(c[:3], L[..., :3])
+    d = np.linalg.norm(p[..., None, :] - c, axis=-1)
+    resid = np.max(np.abs(d - L), axis=-1)
+    conv = np.isfinite(resid) & (resid <= tol * np.maximum(1.0, L.max(axis=-1)))
+    return FKResult(p, conv, np.zeros(p.shape[:-1], np.int64), resid)
+
+
+def _trilaterate(c: np.ndarray, L: np.ndarray) -> np.ndarray:
+    """Intersection of three spheres (centres c (3, 3), radii L (..., 3)), lower solution."""
+    ex = c[1] - c[0]
+    d = np.linalg.norm(ex)
+    ex = ex / d
+    i = ex @ (c[2] - c[0])
+    ey = c[2] - c[0] - i * ex
+    j = np.linalg.norm(ey)
+    if d < 1e-12 or j < 1e-12:
+        raise KinematicsError("closed-form FK needs three non-collinear exit points")
+    ey = ey / j
+    ez = np.cross(ex, ey)
+    if ez[2] > 0:  # take the solution below the plane of the centres (suspended robot)
+        ez = -ez
+    r1, r2, r3 = L[..., 0], L[..., 1], L[..., 2]
+    x = (r1**2 - r2**2 + d**2) / (2 * d)
+    y = (r1**2 - r3**2 + i**2 + j**2) / (2 * j) - (i / j) * x
+    z2 = r1**2 - x**2 - y**2
+    z = np.sqrt(np.where(z2 >= 0, z2, np.nan))  # nan: the three spheres do not meet
+    return c[0] + x[..., None] * ex + y[..., None] * ey + z[..., None] * ez

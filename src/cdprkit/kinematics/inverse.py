@@ -1,0 +1,106 @@
+"""Inverse kinematics: cable lengths, unit vectors and the structure matrix of poses.
+
+Every function takes poses with leading batch dimensions ``(..., n)`` and returns arrays
+with the same leading dimensions. The per-pose work is the compiled kernel
+:func:`cdprkit.kinematics._kernels.ik_into`; batches of 2048 poses or more run in parallel.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import KinematicsError
+from ..model.robot import Robot
+from . import _kernels as K
+from .motor import motor_angles_from_lengths
+from .poses import as_poses
+
+PARALLEL_THRESHOLD = 2048
+
+
+@dataclass(frozen=True)
+class IKResult:
+    """Inverse kinematics of a batch of poses (leading dimensions ``...``).
+
+    Attributes
+    ----------
+    lengths : (..., m) cable lengths (m), pulley wrap included.
+    unit_vectors : (..., m, 3) unit vectors ``u_i`` from attachment towards the exit (world).
+    structure_matrix : (..., n, m) ``W`` with ``W t + w_ext = 0`` at equilibrium.
+    motor_angles : (..., m) motor shaft angles (rad), zero at the robot's home pose.
+    """
+
+    lengths: np.ndarray
+    unit_vectors: np.ndarray
+    structure_matrix: np.ndarray
+    motor_angles: np.ndarray
+
+
+def _run(robot: Robot, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    lead = q.shape[:-1]
+    Q = np.ascontiguousarray(q.reshape(-1, robot.n_dof))
+    N, m, n = Q.shape[0], robot.n_cables, robot.n_dof
+    L = np.empty((N, m))
+    U = np.empty((N, m, 3))
+    W = np.empty((N, n, m))
+    kern = K.ik_batch if N >= PARALLEL_THRESHOLD else K.ik_serial
+    kern(robot.motion.code, Q, robot.geom, L, U, W)
+    if not np.all(L > 0):  # also catches nan (attachment inside a pulley)
+        k = int(np.nonzero(~(L > 0).all(axis=1))[0][0])
+        raise KinematicsError(f"pose {Q[k].tolist()} is singular for robot {robot.name!r}: a "
+                              "cable has zero length or its attachment is inside its pulley")
+    return L.reshape(lead + (m,)), U.reshape(lead + (m, 3)), W.reshape(lead + (n, m))
+
+
+def ik(robot: Robot, poses: object, *, check_bounds: bool = True) -> IKResult:
+    """Full inverse kinematics of poses (..., n): lengths, unit vectors, W, motor angles.
+
+    Raises
+    ------
+    PoseError
+        Wrong shape, non-finite values, outside the bounds (unless ``check_bounds=False``).
+    KinematicsError
+        A singular pose (a cable of zero length).
+    """
+    q = as_poses(robot, poses, check_bounds=check_bounds)
+    L, U, W = _run(robot, q)
+    return IKResult(L, U, W, motor_angles_from_lengths(robot, L))
+
+
+def cable_lengths(robot: Robot, poses: object, *, check_bounds: bool = True) -> np.ndarray:
+    """Cable lengths (..., m) in metres for poses (..., n)."""
+    return _run(robot, as_poses(robot, poses, check_bounds=check_bounds))[0]
+
+
+def structure_matrix(robot: Robot, poses: object, *, check_bounds: bool = True) -> np.ndarray:
+    """Structure (wrench) matrix ``W`` (..., n, m) for poses (..., n).
+
+    Notes
+    -----
+    ``W[:, i] = [u_i ; (R b_i) x u_i]`` restricted to the DOF (planar rigid: ``[u_x, u_y,
+    (R b_i x u_i)_z]``); the equilibrium of the platform is ``W t + w_ext = 0`` and the cable
+    speeds are ``l_dot = -W^T twist``.
+    """
+    return _run(robot, as_poses(robot, poses, check_bounds=check_bounds))[2]
+
+
+def pose_rate_map(robot: Robot, poses: object) -> np.ndarray:
+    """``G`` (..., n, n) with ``twist = G @ pose_rate`` (Euler rates to angular velocity)."""
+    q = as_poses(robot, poses, check_bounds=False)
+    n = robot.n_dof
+    flat = q.reshape(-1, n)
+    G = np.empty((flat.shape[0], n, n))
+    for k in range(flat.shape[0]):
+        K.pose_rate_map_into(robot.motion.code, flat[k], G[k])
+    return G.reshape(q.shape[:-1] + (n, n))
+
+
+def length_jacobian(robot: Robot, poses: object, *, check_bounds: bool = True) -> np.ndarray:
+    """``dL/dq`` (..., m, n): derivative of the cable lengths with respect to the pose vector.
+
+    ``dL/dq = -W^T G(q)`` with ``G`` from :func:`pose_rate_map`.
+    """
+    W = structure_matrix(robot, poses, check_bounds=check_bounds)
+    return -np.swapaxes(W, -1, -2) @ pose_rate_map(robot, poses)

@@ -1,0 +1,31 @@
+schema_version: 1
+name: planar4
+motion: planar_point
+metadata:
+  source: "F. Inel, Y. Zennir, Robust Sliding Mode Control for Novel Type of Parallel Robot (seed 000), Table 1"
+  description: "Planar point-mass platform on 4 cables from the corners of a square frame, winch/pulley dynamics."
+  assumptions:
+    - "Lb = 65.80 cm is read as the side of the square frame; anchors at (+-Lb/2, +-Lb/2)."
+    - "The initial cable length 45.25 cm is the length of every cable with the platform at the centre; it fixes the attachment offset along each diagonal to Lb/sqrt(2) - 0.4525 = 0.012777 m."
+    - "The frame is horizontal: gravity is out of the plane and has no in-plane effect."
+    - "Tension limits (0.1 N to 50 N), encoder resolution (4096 ticks/rev) and gear ratio 1 are not given in the paper."
+    - "Cable stiffness EA = 2000 N (a thin steel/Dyneema line) and no axial damping are not given in the paper."
+gravity: [0.0, 0.0, -9.81]
+platform:
+  mass: 0.01
+cable_defaults:
+  drum_radius: 0.015
+  winch_inertia: 0.0008
+  winch_damping: 0.01
+  gear_ratio: 1.0
+  encoder_ticks: 4096
+  stiffness_EA: 2000.0
+  damping: 0.0
+  t_min: 0.1
+  t_max: 50.0
+cables:
+  - {name: c1, anchor: [-0.329, -0.329], attachment: [-0.0090347, -0.0090347]}
+  - {name: c2, anchor: [0.329, -0.329], attachment: [0.0090347, -0.0090347]}
+  - {name: c3, anchor: [0.329, 0.329], attachment: [0.0090347, 0.0090347]}
+  - {name: c4, anchor: [-0.329, 0.329], attachment: [-0.0090347, 0.0090347]}
+home_pose: [0.0, 0.0]

@@ -1,0 +1,99 @@
+"""Load robot files and the built-in library, with clear errors.
+
+``load_robot("planar4")`` takes a library name; ``load_robot("my_robot.yaml")`` a path. A
+pydantic validation error becomes a :class:`~cdprkit.errors.ConfigError` that names the
+file, the field path (``cables[2].t_min``) and what was expected.
+"""
+
+from __future__ import annotations
+
+from importlib import resources
+from pathlib import Path
+from typing import Any, TypeVar
+
+import yaml
+from pydantic import BaseModel, ValidationError
+
+from ..errors import ConfigError, UnknownNameError
+from .robot import Robot, compile_robot
+from .spec import RobotSpec
+
+_LIBRARY = "cdprkit.model.library"
+T = TypeVar("T", bound=BaseModel)
+
+
+def library_names() -> list[str]:
+    """Names of the robots shipped with cdprkit, sorted."""
+    files = resources.files(_LIBRARY).iterdir()
+    return sorted(f.name[:-5] for f in files if f.name.endswith(".yaml"))
+
+
+def library_path(name: str) -> Path:
+    """Path of a library robot's YAML file (raises :class:`UnknownNameError`)."""
+    if name not in library_names():
+        raise UnknownNameError(f"unknown robot {name!r}; known robots: "
+                               f"{', '.join(library_names())} (or give a path to a .yaml file)")
+    return Path(str(resources.files(_LIBRARY).joinpath(f"{name}.yaml")))
+
+
+def format_validation_error(err: ValidationError, source: str) -> str:
+    """One readable message per problem: ``source: field.path: what was expected``."""
+    lines = []
+    for e in err.errors():
+        loc = ""
+        for part in e["loc"]:
+            loc += f"[{part}]" if isinstance(part, int) else (f".{part}" if loc else str(part))
+        msg = e["msg"].removeprefix("Value error, ")
+        got = e.get("input")
+        if e["type"] == "extra_forbidden":
+            msg = "unknown field (check the spelling; see the schema in the docs)"
+        elif e["type"] == "missing":
+            msg = "missing value (this field is required)"
+        elif not isinstance(got, dict | list) and got is not None:
+            msg += f" (got {got!r})"
+        lines.append(f"{source}: {loc or '<top level>'}: {msg}")
+    return "\n".join(lines)
+
+
+def read_yaml(path: Path) -> Any:
+    """Parse a YAML file; a missing file or a syntax error becomes a :class:`ConfigError`."""
+    try:
+        text = Path(path).read_text()
+    except FileNotFoundError as e:
+        raise ConfigError(f"{path}: file not found") from e
+    except OSError as e:
+        raise ConfigError(f"{path}: cannot read ({e.strerror})") from e
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as e:
+        raise ConfigError(f"{path}: not valid YAML: {e}") from e
+
+
+def validate_model(cls: type[T], data: Any, source: str) -> T:
+    """Validate ``data`` as ``cls``; errors become a :class:`ConfigError` naming ``source``."""
+    if not isinstance(data, dict):
+        raise ConfigError(f"{source}: expected a mapping of fields at the top level, "
+                          f"got {type(data).__name__}")
+    try:
+        return cls.model_validate(data)
+    except ValidationError as e:
+        raise ConfigError(format_validation_error(e, source)) from None
+
+
+def load_spec(name_or_path: str | Path) -> RobotSpec:
+    """The validated :class:`RobotSpec` of a library name or a YAML path."""
+    s = str(name_or_path)
+    if s.endswith((".yaml", ".yml")) or "/" in s or Path(s).is_file():
+        path = Path(s)
+    else:
+        path = library_path(s)
+    return validate_model(RobotSpec, read_yaml(path), str(path))
+
+
+def load_robot(name_or_path: str | Path | RobotSpec | Robot) -> Robot:
+    """A compiled :class:`Robot` from a library name, a YAML path, a spec or a robot."""
+    if isinstance(name_or_path, Robot):
+        return name_or_path
+    if isinstance(name_or_path, RobotSpec):
+        return compile_robot(name_or_path)
+    return compile_robot(load_spec(name_or_path))

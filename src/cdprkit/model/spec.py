@@ -1,0 +1,297 @@
+"""The editable, validated description of a robot (what a robot YAML file contains).
+
+A :class:`RobotSpec` is a pydantic v2 model with ``extra="forbid"``: an unknown field, a
+wrong type or a missing value is reported with its field path. Physical consistency
+(positive mass, ``t_min < t_max``, distinct anchors, ...) is checked here too, so that
+:func:`cdprkit.model.robot.compile_robot` can assume a sane spec.
+
+All quantities are SI (metres, kilograms, seconds, newtons, radians).
+
+File layout (every key is documented on the model that holds it)::
+
+    schema_version: 1
+    name: planar4
+    motion: planar_point          # planar_point (2T) | planar_rigid (1R2T)
+                                  # | spatial_point (3T) | spatial_rigid (6-DOF)
+    metadata: {source: ..., description: ..., assumptions: [...]}
+    gravity: [0, 0, 0]            # m/s^2, world frame
+    platform: {mass: 0.01, com: [0, 0, 0], inertia: [[...], [...], [...]]}
+    cable_defaults: {drum_radius: 0.015, ...}   # merged under every cable
+    cables:
+      - {name: c1, anchor: [x, y], attachment: [x, y], pulley: {radius: 0.02, ...}}
+    workspace: {lower: [...], upper: [...]}      # one value per DOF
+    home_pose: [...]              # pose where motor angles are zero (default: bounds centre)
+"""
+
+from __future__ import annotations
+
+import math
+from enum import Enum
+from typing import Annotated, Any
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+SCHEMA_VERSION = 1
+
+
+class Motion(str, Enum):
+    """The motion type of the platform, which fixes the DOF and the pose layout."""
+
+    planar_point = "planar_point"
+    planar_rigid = "planar_rigid"
+    spatial_point = "spatial_point"
+    spatial_rigid = "spatial_rigid"
+
+    @property
+    def n_dof(self) -> int:
+        """Number of degrees of freedom (length of a pose vector)."""
+        return {"planar_point": 2, "planar_rigid": 3, "spatial_point": 3, "spatial_rigid": 6}[
+            self.value
+        ]
+
+    @property
+    def is_planar(self) -> bool:
+        return self.value.startswith("planar")
+
+    @property
+    def dof_names(self) -> tuple[str, ...]:
+        """Names of the pose components (positions in m, then angles in rad)."""
+        return {
+            "planar_point": ("x", "y"),
+            "planar_rigid": ("x", "y", "phi"),
+            "spatial_point": ("x", "y", "z"),
+            "spatial_rigid": ("x", "y", "z", "alpha", "beta", "gamma"),
+        }[self.value]
+
+    @property
+    def n_position(self) -> int:
+        """How many leading pose components are positions (the rest are angles)."""
+        return 2 if self.is_planar else 3
+
+    @property
+    def code(self) -> int:
+        """Integer code used by the compiled kernels."""
+        return {"planar_point": 0, "planar_rigid": 1, "spatial_point": 2, "spatial_rigid": 3}[
+            self.value
+        ]
+
+
+_MOTION_ALIASES = {"2T": "planar_point", "1R2T": "planar_rigid", "3T": "spatial_point",
+                   "6DOF": "spatial_rigid", "3R3T": "spatial_rigid"}
+
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=False, validate_assignment=True)
+
+
+class Metadata(_Strict):
+    """Where the numbers come from and which gaps were filled by assumption."""
+
+    source: str = Field(description="Paper, thesis or data set the robot comes from.")
+    description: str = ""
+    assumptions: list[str] = Field(default_factory=list,
+                                   description="Every value not given by the source.")
+
+
+class PulleySpec(_Strict):
+    """A swivelling idler pulley at the cable exit.
+
+    The cable arrives from the winch along the swivel ``axis`` (unit vector, world frame,
+    pointing in the direction the cable travels towards the platform) and touches the
+    pulley at the cable's ``anchor`` point. The pulley turns about ``axis`` so that its plane
+    contains the platform attachment; ``reference`` is the radial direction (perpendicular
+    to ``axis``) at swivel angle zero. The platform should stay on the side the pulley can
+    reach (for planar robots: ``reference`` pointing into the workspace).
+    """
+
+    radius: Positive = Field(description="Pulley radius (m).")
+    axis: list[Finite] = Field(min_length=3, max_length=3,
+                               description="Swivel axis, world frame (normalised on compile).")
+    reference: list[Finite] = Field(min_length=3, max_length=3,
+                                    description="Radial direction at swivel angle 0.")
+
+    @model_validator(mode="after")
+    def _frame(self) -> PulleySpec:
+        z = np.asarray(self.axis, float)
+        x = np.asarray(self.reference, float)
+        if np.linalg.norm(z) < 1e-9:
+            raise ValueError("pulley axis must be a non-zero vector")
+        if np.linalg.norm(x) < 1e-9:
+            raise ValueError("pulley reference must be a non-zero vector")
+        z = z / np.linalg.norm(z)
+        x_perp = x - (x @ z) * z
+        if np.linalg.norm(x_perp) < 1e-6 * np.linalg.norm(x):
+            raise ValueError("pulley reference must not be parallel to its axis")
+        return self
+
+
+class CableSpec(_Strict):
+    """One cable: where it leaves the frame, where it holds the platform, and its winch."""
+
+    name: str | None = None
+    anchor: list[Finite] = Field(min_length=2, max_length=3,
+                                 description="Cable exit point on the frame, world frame (m).")
+    attachment: list[Finite] = Field(min_length=2, max_length=3,
+                                     description="Attachment point, platform frame (m).")
+    pulley: PulleySpec | None = None
+    drum_radius: Positive = Field(description="Winch drum radius (m).")
+    winch_inertia: NonNegative = Field(0.0, description="Drum + rotor inertia at the drum (kg m^2).")
+    winch_damping: NonNegative = Field(0.0, description="Viscous damping at the drum (N m s/rad).")
+    gear_ratio: Positive = Field(1.0, description="Motor turns per drum turn.")
+    encoder_ticks: Annotated[int, Field(gt=0)] = Field(
+        4096, description="Encoder ticks per motor revolution.")
+    stiffness_EA: Positive = Field(1.0e5, description="Axial stiffness E*A of the cable (N).")
+    damping: NonNegative = Field(0.0, description="Axial damping coefficient per metre (N s).")
+    t_min: Positive = Field(description="Minimum tension (N), > 0.")
+    t_max: Positive = Field(description="Maximum tension (N), > t_min.")
+
+    @model_validator(mode="after")
+    def _limits(self) -> CableSpec:
+        if self.t_min >= self.t_max:
+            raise ValueError(f"t_min ({self.t_min} N) must be smaller than t_max ({self.t_max} N)")
+        return self
+
+
+class PlatformSpec(_Strict):
+    """Rigid-body parameters of the moving platform (end effector)."""
+
+    mass: Positive = Field(description="Mass (kg), > 0.")
+    com: list[Finite] = Field(default_factory=lambda: [0.0, 0.0, 0.0], min_length=3,
+                              max_length=3, description="Centre of mass, platform frame (m).")
+    inertia: list[list[Finite]] = Field(
+        default_factory=lambda: [[0.0] * 3 for _ in range(3)],
+        description="Inertia tensor about the centre of mass, platform axes (kg m^2).")
+
+    @field_validator("inertia")
+    @classmethod
+    def _inertia(cls, v: list[list[float]]) -> list[list[float]]:
+        a = np.asarray(v, float)
+        if a.shape != (3, 3):
+            raise ValueError(f"inertia must be a 3x3 matrix, got shape {a.shape}")
+        if not np.allclose(a, a.T, atol=1e-12 * max(1.0, np.abs(a).max())):
+            raise ValueError("inertia must be symmetric")
+        return v
+
+
+class WorkspaceSpec(_Strict):
+    """Box bounds of the pose, one value per DOF (m for positions, rad for angles)."""
+
+    lower: list[Finite]
+    upper: list[Finite]
+
+    @model_validator(mode="after")
+    def _order(self) -> WorkspaceSpec:
+        if len(self.lower) != len(self.upper):
+            raise ValueError("lower and upper must have the same length")
+        for i, (lo, hi) in enumerate(zip(self.lower, self.upper, strict=True)):
+            if not lo < hi:
+                raise ValueError(f"lower[{i}] = {lo} must be smaller than upper[{i}] = {hi}")
+        return self
+
+
+class RobotSpec(_Strict):
+    """A complete robot description. See the module docstring for the file layout."""
+
+    schema_version: int = Field(SCHEMA_VERSION, description="File format version.")
+    name: str = Field(min_length=1, pattern=r"^[A-Za-z0-9_.\-]+$")
+    motion: Motion
+    metadata: Metadata
+    gravity: list[Finite] = Field(default_factory=lambda: [0.0, 0.0, -9.81],
+                                  min_length=3, max_length=3,
+                                  description="Gravity acceleration, world frame (m/s^2).")
+    platform: PlatformSpec
+    cables: list[CableSpec] = Field(min_length=1)
+    workspace: WorkspaceSpec | None = Field(
+        None, description="Pose bounds; default: bounding box of the anchors (positions) "
+        "and +-pi/4 (planar rotation) or +-pi/6 (each Euler angle).")
+    home_pose: list[Finite] | None = Field(
+        None, description="Pose at which every motor angle is zero (default: bounds centre).")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _merge_defaults(cls, data: Any) -> Any:
+        """Merge ``cable_defaults`` under every cable and accept motion aliases (2T, 1R2T...)."""
+        if not isinstance(data, dict):
+            return data
+        data = dict(data)
+        if isinstance(data.get("motion"), str) and data["motion"] in _MOTION_ALIASES:
+            data["motion"] = _MOTION_ALIASES[data["motion"]]
+        defaults = data.pop("cable_defaults", None)
+        if defaults is not None:
+            if not isinstance(defaults, dict):
+                raise ValueError("cable_defaults must be a mapping of cable fields")
+            cables = data.get("cables")
+            if isinstance(cables, list):
+                data["cables"] = [
+                    {**defaults, **c} if isinstance(c, dict) else c for c in cables]
+        return data
+
+    @model_validator(mode="after")
+    def _physics(self) -> RobotSpec:
+        if self.schema_version != SCHEMA_VERSION:
+            raise ValueError(f"schema_version {self.schema_version} is not supported "
+                             f"(expected {SCHEMA_VERSION})")
+        motion = self.motion
+        n = motion.n_dof
+        for i, c in enumerate(self.cables):
+            for field in ("anchor", "attachment"):
+                v = getattr(c, field)
+                if not motion.is_planar and len(v) != 3:
+                    raise ValueError(f"cables[{i}].{field}: a spatial robot needs 3 coordinates, "
+                                     f"got {len(v)}")
+                if motion.is_planar and len(v) == 3 and v[2] != 0.0:
+                    raise ValueError(f"cables[{i}].{field}: a planar robot moves in z = 0; "
+                                     f"give 2 coordinates or z = 0 (got z = {v[2]})")
+        anchors = np.array([_pad3(c.anchor) for c in self.cables])
+        for i in range(len(anchors)):
+            for j in range(i + 1, len(anchors)):
+                if np.linalg.norm(anchors[i] - anchors[j]) < 1e-9:
+                    raise ValueError(f"cables[{i}] and cables[{j}] have coincident anchors "
+                                     f"{anchors[i].tolist()}")
+        names = [c.name for c in self.cables if c.name is not None]
+        if len(set(names)) != len(names):
+            raise ValueError("cable names must be unique")
+        inertia = np.asarray(self.platform.inertia, float)
+        if motion in (Motion.spatial_rigid, Motion.planar_rigid):
+            eig = np.linalg.eigvalsh(inertia)
+            if motion is Motion.spatial_rigid and eig.min() <= 0:
+                raise ValueError("platform.inertia must be positive definite for a rigid "
+                                 f"platform (eigenvalues {eig.round(6).tolist()})")
+            if motion is Motion.planar_rigid and inertia[2, 2] <= 0:
+                raise ValueError("platform.inertia[2][2] (Izz) must be > 0 for a planar rigid "
+                                 "platform")
+        if self.workspace is not None and len(self.workspace.lower) != n:
+            raise ValueError(f"workspace.lower/upper need {n} values for a {motion.value} robot "
+                             f"{motion.dof_names}, got {len(self.workspace.lower)}")
+        if self.home_pose is not None and len(self.home_pose) != n:
+            raise ValueError(f"home_pose needs {n} values {motion.dof_names}, "
+                             f"got {len(self.home_pose)}")
+        if self.workspace is None:
+            box = anchors[:, : motion.n_position]
+            lo, hi = box.min(axis=0), box.max(axis=0)
+            if np.any(hi - lo < 1e-9):
+                flat = [motion.dof_names[k] for k in np.nonzero(hi - lo < 1e-9)[0]]
+                raise ValueError(f"the anchors' bounding box is flat along {flat}; "
+                                 "give workspace.lower and workspace.upper explicitly")
+        return self
+
+    def default_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """Pose bounds (lower, upper), each shape (n_dof,), SI units."""
+        if self.workspace is not None:
+            return np.array(self.workspace.lower, float), np.array(self.workspace.upper, float)
+        motion = self.motion
+        anchors = np.array([_pad3(c.anchor) for c in self.cables])[:, : motion.n_position]
+        lo, hi = list(anchors.min(axis=0)), list(anchors.max(axis=0))
+        n_ang = motion.n_dof - motion.n_position
+        ang = math.pi / 4 if motion is Motion.planar_rigid else math.pi / 6
+        return np.array(lo + [-ang] * n_ang), np.array(hi + [ang] * n_ang)
+
+
+def _pad3(v: list[float]) -> list[float]:
+    """A 2- or 3-vector as a 3-vector (z = 0 for planar input)."""
+    return [float(x) for x in v] + [0.0] * (3 - len(v))
