@@ -1,2 +1,55 @@
-def main():  # placeholder until the CLI lands
-    pass
+"""The ``cdpr`` command line: parse, call the library, present. No physics here.
+
+Each command group lives in its own module with a ``register(app)`` function. With
+``--json`` a command prints one JSON object (SI units) and nothing else; without it, rich
+tables. A :class:`~cdprkit.errors.CdprError` (a user mistake) is printed as one clear
+message on stderr with exit code 2, never as a traceback.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import typer
+
+from ..errors import CdprError
+from . import analysis, kinematics, simulate, statics, studies
+
+app = typer.Typer(name="cdpr", no_args_is_help=True, add_completion=False,
+                  pretty_exceptions_enable=False,
+                  help="cdprkit: cable-driven parallel robots - models, kinematics, tensions, "
+                       "workspaces, simulation, control and paper studies.")
+
+for _module in (kinematics, statics, simulate, analysis, studies):
+    _module.register(app)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``cdpr`` console script."""
+    from ._common import print_error
+
+    try:
+        app(args=argv, standalone_mode=False)
+    except CdprError as e:
+        print_error(str(e))
+        return 2
+    except typer.Abort:
+        print_error("aborted")
+        return 130
+    except KeyboardInterrupt:
+        print_error("interrupted")
+        return 130
+    except Exception as e:  # click usage errors
+        import click
+
+        if isinstance(e, click.exceptions.ClickException):
+            e.show()
+            return e.exit_code
+        if isinstance(e, click.exceptions.Exit):
+            return e.exit_code
+        raise
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,83 @@
+"""Shared CLI helpers: robot argument, number lists, JSON output, rich tables, errors."""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from typing import Any
+
+import numpy as np
+from rich.console import Console
+from rich.table import Table
+
+from ..errors import InputError
+from ..model import Robot, load_robot
+
+console = Console()
+err_console = Console(stderr=True)
+
+ROBOT_HELP = "Library robot name (see `cdpr robots`) or path to a robot YAML file."
+
+
+def print_error(message: str) -> None:
+    """Print a user-facing error without traceback."""
+    err_console.print(f"[bold red]error:[/] {message}", highlight=False, soft_wrap=True)
+
+
+def robot_arg(name: str) -> Robot:
+    """Load the robot named on the command line."""
+    return load_robot(name)
+
+
+def parse_numbers(text: str | None, name: str) -> list[float] | None:
+    """Parse ``"1, 2 3"`` (commas and/or spaces) into floats; clear error on bad input."""
+    if text is None:
+        return None
+    parts = [p for p in text.replace(",", " ").split() if p]
+    if not parts:
+        raise InputError(f"{name}: expected numbers, got an empty value")
+    out = []
+    for p in parts:
+        try:
+            v = float(p)
+        except ValueError:
+            raise InputError(f"{name}: {p!r} is not a number") from None
+        if not math.isfinite(v):
+            raise InputError(f"{name}: {p!r} is not a finite number")
+        out.append(v)
+    return out
+
+
+def to_jsonable(obj: Any) -> Any:
+    """NumPy arrays and scalars to lists and floats (nan/inf become null)."""
+    if isinstance(obj, dict):
+        return {str(k): to_jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [to_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return to_jsonable(obj.tolist())
+    if isinstance(obj, np.bool_ | bool):
+        return bool(obj)
+    if isinstance(obj, np.integer):
+        return int(obj)
+    if isinstance(obj, float | np.floating):
+        f = float(obj)
+        return f if math.isfinite(f) else None
+    return obj
+
+
+def print_json(obj: dict[str, Any]) -> None:
+    """Print one JSON object on stdout and nothing else."""
+    sys.stdout.write(json.dumps(to_jsonable(obj)) + "\n")
+    sys.stdout.flush()
+
+
+def table(title: str, columns: list[str], rows: list[list[Any]], fmt: str = "{:.6g}") -> Table:
+    """A rich table; floats formatted with ``fmt``."""
+    t = Table(title=title, title_justify="left")
+    for c in columns:
+        t.add_column(c, justify="right" if c not in ("", "cable", "name") else "left")
+    for r in rows:
+        t.add_row(*[fmt.format(v) if isinstance(v, float | np.floating) else str(v) for v in r])
+    return t
