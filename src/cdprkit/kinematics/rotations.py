@@ -66,7 +66,7 @@ def rot_zyx(angles: np.ndarray) -> np.ndarray:
 
 
 def euler_zyx_from_matrix(R: np.ndarray) -> np.ndarray:
-    """Z-Y-X Euler angles (alpha, beta, gamma) of rotation matrices (..., 3, 3), beta in [-pi/2, pi/2]."""
+    """Z-Y-X Euler angles (..., 3) of rotation matrices (..., 3, 3); beta in [-pi/2, pi/2]."""
     R = np.asarray(R, float)
     alpha = np.arctan2(R[..., 1, 0], R[..., 0, 0])
     beta = np.arcsin(np.clip(-R[..., 2, 0], -1.0, 1.0))

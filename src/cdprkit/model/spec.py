@@ -140,7 +140,7 @@ class CableSpec(_Strict):
                                      description="Attachment point, platform frame (m).")
     pulley: PulleySpec | None = None
     drum_radius: Positive = Field(description="Winch drum radius (m).")
-    winch_inertia: NonNegative = Field(0.0, description="Drum + rotor inertia at the drum (kg m^2).")
+    winch_inertia: NonNegative = Field(0.0, description="Drum + rotor inertia (kg m^2).")
     winch_damping: NonNegative = Field(0.0, description="Viscous damping at the drum (N m s/rad).")
     gear_ratio: Positive = Field(1.0, description="Motor turns per drum turn.")
     encoder_ticks: Annotated[int, Field(gt=0)] = Field(
