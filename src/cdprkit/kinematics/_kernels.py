@@ -23,6 +23,7 @@ from .rotations import euler_rate_into, rot_zyx_into
 
 GEOM_COLS = 16
 TWO_PI = 2.0 * np.pi
+BATCH_CHUNK = 256  # poses per parallel work item in the batch kernels
 
 
 @njit(cache=True, inline="always")
@@ -89,6 +90,11 @@ def cable_one(geom: np.ndarray, i: int, p: np.ndarray, R: np.ndarray,
         c1 = geom[i, 1] - B1
         c2 = geom[i, 2] - B2
         L = np.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
+        if L == 0.0:  # attachment on its anchor: no direction (numba would raise here)
+            out_u[0] = np.nan
+            out_u[1] = np.nan
+            out_u[2] = np.nan
+            return 0.0
         out_u[0] = c0 / L
         out_u[1] = c1 / L
         out_u[2] = c2 / L
@@ -175,11 +181,13 @@ def ik_batch(motion: int, Q: np.ndarray, geom: np.ndarray, L: np.ndarray, U: np.
              W: np.ndarray) -> None:
     """IK of N poses ``Q`` (N, n) into ``L`` (N, m), ``U`` (N, m, 3), ``W`` (N, n, m); parallel."""
     N = Q.shape[0]
-    for k in prange(N):
+    n_chunks = (N + BATCH_CHUNK - 1) // BATCH_CHUNK
+    for c in prange(n_chunks):  # scratch once per chunk, not per pose
         p = np.empty(3)
         R = np.empty((3, 3))
         bw = np.empty(3)
-        ik_into(motion, Q[k], geom, L[k], U[k], W[k], p, R, bw)
+        for k in range(c * BATCH_CHUNK, min(N, (c + 1) * BATCH_CHUNK)):
+            ik_into(motion, Q[k], geom, L[k], U[k], W[k], p, R, bw)
 
 
 @njit(cache=True)
@@ -353,7 +361,35 @@ def fk_lm_into(motion: int, lengths: np.ndarray, geom: np.ndarray, q: np.ndarray
             break
     if rmax <= tol:
         stationary = True
+    canonical_angles(motion, q)
     return it, rmax, stationary
+
+
+@njit(cache=True, inline="always")
+def _wrap(x: float) -> float:
+    """Angle in [-pi, pi)."""
+    return x - TWO_PI * np.floor((x + np.pi) / TWO_PI)
+
+
+@njit(cache=True)
+def canonical_angles(motion: int, q: np.ndarray) -> None:
+    """Rewrite the angles of ``q`` in place as the same rotation with canonical values.
+
+    Planar rigid: ``phi`` in [-pi, pi). Z-Y-X Euler: ``beta`` in [-pi/2, pi/2] (using
+    ``(alpha, beta, gamma) ~ (alpha + pi, pi - beta, gamma + pi)``), ``alpha, gamma`` in
+    [-pi, pi). An iterative solver can step to either alias; this makes the result unique.
+    """
+    if motion == 1:
+        q[2] = _wrap(q[2])
+    elif motion == 3:
+        b = _wrap(q[4])
+        if b > 0.5 * np.pi or b < -0.5 * np.pi:
+            b = (np.pi if b > 0 else -np.pi) - b
+            q[3] += np.pi
+            q[5] += np.pi
+        q[4] = b
+        q[3] = _wrap(q[3])
+        q[5] = _wrap(q[5])
 
 
 def workspace_size(n: int, m: int) -> int:
@@ -368,6 +404,19 @@ def fk_batch(motion: int, lengths: np.ndarray, geom: np.ndarray, Q: np.ndarray, 
     """FK of N length sets (N, m), guesses/solutions ``Q`` (N, n) in place; parallel."""
     for k in prange(lengths.shape[0]):
         ws = np.empty(ws_size)
+        it, r, s = fk_lm_into(motion, lengths[k], geom, Q[k], max_iter, tol, ws)
+        iters[k] = it
+        resid[k] = r
+        stat[k] = s
+
+
+@njit(cache=True)
+def fk_serial(motion: int, lengths: np.ndarray, geom: np.ndarray, Q: np.ndarray, max_iter: int,
+              tol: float, iters: np.ndarray, resid: np.ndarray, stat: np.ndarray,
+              ws_size: int) -> None:
+    """Serial twin of :func:`fk_batch` for small batches (no thread start-up)."""
+    ws = np.empty(ws_size)
+    for k in range(lengths.shape[0]):
         it, r, s = fk_lm_into(motion, lengths[k], geom, Q[k], max_iter, tol, ws)
         iters[k] = it
         resid[k] = r

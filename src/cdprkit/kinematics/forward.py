@@ -25,6 +25,8 @@ from . import _kernels as K
 from .motor import lengths_from_motor_angles
 from .poses import as_poses
 
+FK_PARALLEL_THRESHOLD = 64  # fewer length sets than this run serially (no thread start-up)
+
 
 @dataclass(frozen=True)
 class FKResult:
@@ -32,7 +34,9 @@ class FKResult:
 
     Attributes
     ----------
-    pose : (..., n) solution (m, rad); the last iterate when not converged.
+    pose : (..., n) solution (m, rad); the last iterate when not converged. Angles are
+        canonical (in [-pi, pi), Euler beta in [-pi/2, pi/2]; see
+        :func:`~cdprkit.kinematics._kernels.canonical_angles`).
     converged : (...) bool, residual below the tolerance.
     iterations : (...) int, solver iterations (0 for closed form).
     residual : (...) float, largest |L(pose) - lengths| (m).
@@ -50,7 +54,8 @@ def _lengths(robot: Robot, lengths: object) -> np.ndarray:
         got = L.shape[-1] if L.ndim else 1
         raise InputError(f"lengths of robot {robot.name!r} need {robot.n_cables} values "
                          f"(one per cable), got {got}")
-    if not np.all(np.isfinite(L)) or np.any(L <= 0):
+    # one pass each for min and max (nan propagates through min): cheap for a single pose
+    if not (L.min() > 0 and L.max() < np.inf):
         raise InputError("lengths must be finite and positive (metres)")
     return L
 
@@ -89,12 +94,17 @@ def fk(robot: Robot, lengths: object, guess: object | None = None, *, max_iter: 
         Q = np.tile(robot.home_pose, (N, 1))
     else:
         g = as_poses(robot, guess, check_bounds=False, name="guess")
-        Q = np.ascontiguousarray(np.broadcast_to(g, lead + (n,)).reshape(N, n), dtype=float)
+        # always a fresh, writable copy: the kernel updates it in place (a broadcast view is
+        # read-only, and the caller's guess must not be modified)
+        if g.shape != lead + (n,):
+            g = np.broadcast_to(g, lead + (n,))
+        Q = np.array(g, dtype=float, order="C").reshape(N, n)
     iters = np.empty(N, np.int64)
     resid = np.empty(N)
     stat = np.empty(N, np.bool_)
-    K.fk_batch(robot.motion.code, Lf, robot.geom, Q, max_iter, tol, iters, resid, stat,
-               K.workspace_size(n, m))
+    kern = K.fk_batch if N >= FK_PARALLEL_THRESHOLD else K.fk_serial
+    kern(robot.motion.code, Lf, robot.geom, Q, max_iter, tol, iters, resid, stat,
+         K.workspace_size(n, m))
     conv = resid <= tol
     return FKResult(Q.reshape(lead + (n,)), conv.reshape(lead), iters.reshape(lead),
                     resid.reshape(lead))

@@ -3,6 +3,10 @@
 Every function takes poses with leading batch dimensions ``(..., n)`` and returns arrays
 with the same leading dimensions. The per-pose work is the compiled kernel
 :func:`cdprkit.kinematics._kernels.ik_into`; batches of 2048 poses or more run in parallel.
+
+For tight loops over single poses (a controller step) the validating API costs more than the
+kernel itself; :class:`IKBuffers` with :func:`ik_into` is the low-level path: preallocated
+outputs, no validation, about a microsecond per call.
 """
 
 from __future__ import annotations
@@ -36,6 +40,46 @@ class IKResult:
     unit_vectors: np.ndarray
     structure_matrix: np.ndarray
     motor_angles: np.ndarray
+
+
+class IKBuffers:
+    """Preallocated outputs (and scratch) for :func:`ik_into`, for one robot.
+
+    Attributes
+    ----------
+    lengths : (m,) cable lengths (m); unit_vectors : (m, 3); structure_matrix : (n, m).
+    The arrays are overwritten by every :func:`ik_into` call; copy them to keep a result.
+    """
+
+    __slots__ = ("_args", "lengths", "robot", "structure_matrix", "unit_vectors")
+
+    def __init__(self, robot: Robot) -> None:
+        m, n = robot.n_cables, robot.n_dof
+        self.robot = robot
+        self.lengths = np.empty(m)
+        self.unit_vectors = np.empty((m, 3))
+        self.structure_matrix = np.empty((n, m))
+        self._args = (robot.motion.code, robot.geom, self.lengths, self.unit_vectors,
+                      self.structure_matrix, np.empty(3), np.empty((3, 3)), np.empty(3))
+
+
+def ik_into(pose: np.ndarray, buffers: IKBuffers) -> IKBuffers:
+    """IK of one pose into preallocated ``buffers`` (no validation, no allocation).
+
+    Parameters
+    ----------
+    pose : (n,) float64 array, positions (m) then angles (rad); NOT checked (shape, finite
+        values, bounds). Use :func:`ik` unless the call sits in a hot loop.
+    buffers : :class:`IKBuffers` of the robot.
+
+    Returns
+    -------
+    ``buffers``, with ``lengths``, ``unit_vectors`` and ``structure_matrix`` filled in. A
+    singular pose gives ``nan`` lengths instead of an exception.
+    """
+    code, geom, L, U, W, p, R, bw = buffers._args
+    K.ik_into(code, pose, geom, L, U, W, p, R, bw)
+    return buffers
 
 
 def _run(robot: Robot, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

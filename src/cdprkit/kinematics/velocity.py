@@ -37,12 +37,13 @@ def twist_from_cable_speeds(robot: Robot, poses: object,
 
     Notes
     -----
-    Solves ``min |W^T t + l_dot|`` per pose; the residual is ``|W^T t + l_dot|`` (m/s).
+    Solves ``min |W^T t + l_dot|`` per pose (minimum-norm ``t`` when that is not unique, as
+    for an under-actuated robot); the residual is ``|W^T t + l_dot|`` (m/s).
     """
     W = structure_matrix(robot, poses, check_bounds=False)
     ld = _vec(speeds, robot.n_cables, "cable speeds")
     A = -np.swapaxes(W, -1, -2)
-    At = np.swapaxes(A, -1, -2)
-    t = np.linalg.solve(At @ A, np.einsum("...nm,...m->...n", At, ld))
+    # pseudo-inverse: batched, and the minimum-norm twist for an under-actuated robot
+    t = np.einsum("...nm,...m->...n", np.linalg.pinv(A), ld)
     res = np.linalg.norm(np.einsum("...mn,...n->...m", A, t) - ld, axis=-1)
     return t, res

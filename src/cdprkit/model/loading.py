@@ -41,7 +41,10 @@ def format_validation_error(err: ValidationError, source: str) -> str:
     lines = []
     for e in err.errors():
         loc = ""
-        for part in e["loc"]:
+        parts = tuple(e["loc"])
+        if e["type"] == "spec_field":  # a model-level check that names the field below it
+            parts += tuple(e.get("ctx", {}).get("field_loc", ()))
+        for part in parts:
             loc += f"[{part}]" if isinstance(part, int) else (f".{part}" if loc else str(part))
         msg = e["msg"].removeprefix("Value error, ")
         got = e.get("input")
@@ -49,7 +52,7 @@ def format_validation_error(err: ValidationError, source: str) -> str:
             msg = "unknown field (check the spelling; see the schema in the docs)"
         elif e["type"] == "missing":
             msg = "missing value (this field is required)"
-        elif not isinstance(got, dict | list) and got is not None:
+        elif e["type"] != "spec_field" and not isinstance(got, dict | list) and got is not None:
             msg += f" (got {got!r})"
         lines.append(f"{source}: {loc or '<top level>'}: {msg}")
     return "\n".join(lines)

@@ -31,6 +31,7 @@ from typing import Annotated, Any
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic_core import PydanticCustomError
 
 SCHEMA_VERSION = 1
 
@@ -85,6 +86,16 @@ Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
 
 
+def field_error(loc: tuple[str | int, ...], msg: str) -> PydanticCustomError:
+    """A validation error raised by a model-level check but located at ``loc`` below the model.
+
+    :func:`cdprkit.model.loading.format_validation_error` appends ``loc`` to the model's own
+    location, so that the message names the exact field (``cables[1].t_min``).
+    """
+    return PydanticCustomError("spec_field", msg.replace("{", "(").replace("}", ")"),
+                               {"field_loc": tuple(loc)})
+
+
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=False, validate_assignment=True)
 
@@ -92,7 +103,7 @@ class _Strict(BaseModel):
 class Metadata(_Strict):
     """Where the numbers come from and which gaps were filled by assumption."""
 
-    source: str = Field(description="Paper, thesis or data set the robot comes from.")
+    source: str = Field(min_length=1, description="Paper, thesis or data set the robot comes from.")
     description: str = ""
     assumptions: list[str] = Field(default_factory=list,
                                    description="Every value not given by the source.")
@@ -120,13 +131,13 @@ class PulleySpec(_Strict):
         z = np.asarray(self.axis, float)
         x = np.asarray(self.reference, float)
         if np.linalg.norm(z) < 1e-9:
-            raise ValueError("pulley axis must be a non-zero vector")
+            raise field_error(("axis",), "pulley axis must be a non-zero vector")
         if np.linalg.norm(x) < 1e-9:
-            raise ValueError("pulley reference must be a non-zero vector")
+            raise field_error(("reference",), "pulley reference must be a non-zero vector")
         z = z / np.linalg.norm(z)
         x_perp = x - (x @ z) * z
         if np.linalg.norm(x_perp) < 1e-6 * np.linalg.norm(x):
-            raise ValueError("pulley reference must not be parallel to its axis")
+            raise field_error(("reference",), "pulley reference must not be parallel to its axis")
         return self
 
 
@@ -153,7 +164,8 @@ class CableSpec(_Strict):
     @model_validator(mode="after")
     def _limits(self) -> CableSpec:
         if self.t_min >= self.t_max:
-            raise ValueError(f"t_min ({self.t_min} N) must be smaller than t_max ({self.t_max} N)")
+            raise field_error(("t_min",), f"t_min ({self.t_min} N) must be smaller than t_max "
+                              f"({self.t_max} N)")
         return self
 
 
@@ -187,10 +199,12 @@ class WorkspaceSpec(_Strict):
     @model_validator(mode="after")
     def _order(self) -> WorkspaceSpec:
         if len(self.lower) != len(self.upper):
-            raise ValueError("lower and upper must have the same length")
+            raise field_error(("upper",), f"lower and upper must have the same length (got "
+                              f"{len(self.lower)} and {len(self.upper)} values)")
         for i, (lo, hi) in enumerate(zip(self.lower, self.upper, strict=True)):
             if not lo < hi:
-                raise ValueError(f"lower[{i}] = {lo} must be smaller than upper[{i}] = {hi}")
+                raise field_error(("lower", i),
+                                  f"lower[{i}] = {lo} must be smaller than upper[{i}] = {hi}")
         return self
 
 
@@ -211,6 +225,13 @@ class RobotSpec(_Strict):
         "and +-pi/4 (planar rotation) or +-pi/6 (each Euler angle).")
     home_pose: list[Finite] | None = Field(
         None, description="Pose at which every motor angle is zero (default: bounds centre).")
+
+    @field_validator("schema_version")
+    @classmethod
+    def _version(cls, v: int) -> int:
+        if v != SCHEMA_VERSION:
+            raise ValueError(f"this version is not supported (expected {SCHEMA_VERSION})")
+        return v
 
     @model_validator(mode="before")
     @classmethod
@@ -233,51 +254,60 @@ class RobotSpec(_Strict):
 
     @model_validator(mode="after")
     def _physics(self) -> RobotSpec:
-        if self.schema_version != SCHEMA_VERSION:
-            raise ValueError(f"schema_version {self.schema_version} is not supported "
-                             f"(expected {SCHEMA_VERSION})")
         motion = self.motion
         n = motion.n_dof
         for i, c in enumerate(self.cables):
             for field in ("anchor", "attachment"):
                 v = getattr(c, field)
                 if not motion.is_planar and len(v) != 3:
-                    raise ValueError(f"cables[{i}].{field}: a spatial robot needs 3 coordinates, "
-                                     f"got {len(v)}")
+                    raise field_error(("cables", i, field), "a spatial robot needs 3 "
+                                      f"coordinates, got {len(v)}")
                 if motion.is_planar and len(v) == 3 and v[2] != 0.0:
-                    raise ValueError(f"cables[{i}].{field}: a planar robot moves in z = 0; "
-                                     f"give 2 coordinates or z = 0 (got z = {v[2]})")
+                    raise field_error(("cables", i, field), "a planar robot moves in z = 0; "
+                                      f"give 2 coordinates or z = 0 (got z = {v[2]})")
         anchors = np.array([_pad3(c.anchor) for c in self.cables])
         for i in range(len(anchors)):
             for j in range(i + 1, len(anchors)):
                 if np.linalg.norm(anchors[i] - anchors[j]) < 1e-9:
-                    raise ValueError(f"cables[{i}] and cables[{j}] have coincident anchors "
-                                     f"{anchors[i].tolist()}")
-        names = [c.name for c in self.cables if c.name is not None]
-        if len(set(names)) != len(names):
-            raise ValueError("cable names must be unique")
+                    raise field_error(("cables", j, "anchor"),
+                                      f"cables[{i}] and cables[{j}] have coincident anchors "
+                                      f"{anchors[i].tolist()}")
+        seen: dict[str, int] = {}
+        for i, c in enumerate(self.cables):
+            if c.name is not None:
+                if c.name in seen:
+                    raise field_error(("cables", i, "name"), f"cable name {c.name!r} is already "
+                                      f"used by cables[{seen[c.name]}]; names must be unique")
+                seen[c.name] = i
         inertia = np.asarray(self.platform.inertia, float)
         if motion in (Motion.spatial_rigid, Motion.planar_rigid):
             eig = np.linalg.eigvalsh(inertia)
             if motion is Motion.spatial_rigid and eig.min() <= 0:
-                raise ValueError("platform.inertia must be positive definite for a rigid "
-                                 f"platform (eigenvalues {eig.round(6).tolist()})")
+                raise field_error(("platform", "inertia"), "must be positive definite for a "
+                                  f"rigid platform (eigenvalues {eig.round(6).tolist()})")
             if motion is Motion.planar_rigid and inertia[2, 2] <= 0:
-                raise ValueError("platform.inertia[2][2] (Izz) must be > 0 for a planar rigid "
-                                 "platform")
+                raise field_error(("platform", "inertia"), "inertia[2][2] (Izz) must be > 0 "
+                                  "for a planar rigid platform")
         if self.workspace is not None and len(self.workspace.lower) != n:
-            raise ValueError(f"workspace.lower/upper need {n} values for a {motion.value} robot "
-                             f"{motion.dof_names}, got {len(self.workspace.lower)}")
+            raise field_error(("workspace", "lower"),
+                              f"workspace.lower/upper need {n} values for a {motion.value} "
+                              f"robot {motion.dof_names}, got {len(self.workspace.lower)}")
         if self.home_pose is not None and len(self.home_pose) != n:
-            raise ValueError(f"home_pose needs {n} values {motion.dof_names}, "
-                             f"got {len(self.home_pose)}")
+            raise field_error(("home_pose",), f"home_pose needs {n} values {motion.dof_names}, "
+                              f"got {len(self.home_pose)}")
         if self.workspace is None:
             box = anchors[:, : motion.n_position]
             lo, hi = box.min(axis=0), box.max(axis=0)
             if np.any(hi - lo < 1e-9):
                 flat = [motion.dof_names[k] for k in np.nonzero(hi - lo < 1e-9)[0]]
-                raise ValueError(f"the anchors' bounding box is flat along {flat}; "
-                                 "give workspace.lower and workspace.upper explicitly")
+                raise field_error(("workspace",), f"the anchors' bounding box is flat along "
+                                  f"{flat}; give workspace.lower and workspace.upper explicitly")
+        if self.home_pose is not None:
+            lo, hi = self.default_bounds()
+            for k, v in enumerate(self.home_pose):
+                if not lo[k] <= v <= hi[k]:
+                    raise field_error(("home_pose", k), f"home_pose {motion.dof_names[k]} = {v} "
+                                      f"lies outside the workspace bounds [{lo[k]}, {hi[k]}]")
         return self
 
     def default_bounds(self) -> tuple[np.ndarray, np.ndarray]:

@@ -10,6 +10,7 @@ metadata:
     - "The frame is horizontal: gravity is out of the plane and has no in-plane effect."
     - "Tension limits (0.1 N to 50 N), encoder resolution (4096 ticks/rev) and gear ratio 1 are not given in the paper."
     - "Cable stiffness EA = 2000 N (a thin steel/Dyneema line) and no axial damping are not given in the paper."
+    - "Workspace |x|, |y| <= 0.30 m instead of the anchors' bounding box (+-0.329 m): the attachment offsets put cable i at zero length at pose a_i - b_i = (+-0.31997, +-0.31997), and beyond it the platform leaves the region the cables can hold. +-0.30 m still contains the A = 10 cm reference paths."
 gravity: [0.0, 0.0, -9.81]
 platform:
   mass: 0.01
@@ -28,4 +29,7 @@ cables:
   - {name: c2, anchor: [0.329, -0.329], attachment: [0.0090347, -0.0090347]}
   - {name: c3, anchor: [0.329, 0.329], attachment: [0.0090347, 0.0090347]}
   - {name: c4, anchor: [-0.329, 0.329], attachment: [-0.0090347, 0.0090347]}
+workspace:
+  lower: [-0.30, -0.30]
+  upper: [0.30, 0.30]
 home_pose: [0.0, 0.0]

@@ -1,0 +1,9 @@
+"""Analysis: tracking and cable metrics, paper studies, reports.
+
+``report`` (matplotlib) is imported on use: ``from cdprkit.analysis.report import
+make_report``.
+"""
+
+from .metrics import METRIC_NAMES, cable_metrics, tracking_metrics
+
+__all__ = ["METRIC_NAMES", "cable_metrics", "tracking_metrics"]

@@ -1,0 +1,627 @@
+"""Compiled plant kernels (numba, allocation-free): equations of motion and integrators.
+
+Plant state vector ``x`` (float64), ``n`` DOF, ``m`` cables::
+
+    q (n) | nu (n) | [theta (m) | theta_dot (m)]  (elastic only) | [z (m)]  (servo only)
+
+``q`` the pose (positions, Z-Y-X Euler angles / planar phi), ``nu = (v, omega)`` the twist of
+the platform frame origin in the world frame, ``theta`` the drum angles (rad, zero at home,
+positive paying cable out; the unstretched length is ``L0 = L_home + r theta``), ``z`` the
+servo integrators (rad s).
+
+Plant config ``pc`` (float64): ``[plant, command_kind, kp, ki, kd, tau_stall, omega_noload]``
+with plant codes :data:`RIGID` (tension sources, no winch), :data:`RIGID_WINCH` (seed 000
+eqs. 8-14) and :data:`ELASTIC` (axial springs + winch states); servo gains in motor units
+(N m/rad, N m/(rad s), N m s/rad), stall torque (N m), no-load speed (rad/s).
+
+Sign convention: motor torque ``tau`` > 0 reels cable in. Drum torque is ``g tau`` (gear ratio
+``g``, motor angle = ``g theta``); winch inertia ``J`` and damping ``C`` are referred to the drum.
+
+The scratch ``ws`` has length :func:`plant_ws_size`; after :func:`rhs_into` it holds, at the
+offsets of :func:`_views`, the cable lengths, speeds, tensions, motor torques and slack flags
+of that evaluation.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from ..kinematics import _kernels as _kin
+from ..kinematics._kernels import _column, pose_to_frame
+
+# inlined builds of the kinematics kernels (same source, compiled into the callers: a
+# non-inlined numba call with array arguments costs ~30 ns of reference counting)
+cable_one = njit(inline="always")(_kin.cable_one.py_func)
+_cholesky_solve = njit(inline="always")(_kin._cholesky_solve.py_func)
+
+
+@njit(cache=True, inline="always")
+def ik_into(motion: int, q: np.ndarray, geom: np.ndarray, L: np.ndarray, U: np.ndarray,
+            W: np.ndarray, p: np.ndarray, R: np.ndarray, bw: np.ndarray) -> None:
+    """Inlined :func:`cdprkit.kinematics._kernels.ik_into` (same kernels)."""
+    pose_to_frame(motion, q, p, R)
+    for i in range(geom.shape[0]):
+        L[i] = cable_one(geom, i, p, R, U[i], bw)
+        _column(motion, U[i], bw, W, i)
+
+RIGID = 0
+RIGID_WINCH = 1
+ELASTIC = 2
+PLANT_NAMES = ("rigid", "rigid_winch", "elastic")
+
+CMD_TENSION = 0
+CMD_TORQUE = 1
+CMD_MOTOR_ANGLE = 2
+CMD_LENGTH = 3
+
+FD_EPS = 1e-6  # time step (s) of the central difference for pulley cable accelerations
+
+
+def state_size(n: int, m: int, plant: int, servo: bool) -> int:
+    """Length of the plant state vector."""
+    return 2 * n + (2 * m if plant == ELASTIC else 0) + (m if servo else 0)
+
+
+def plant_ws_size(n: int, m: int) -> int:
+    """Length of the scratch :func:`rhs_into` needs."""
+    return 12 * m + 2 * n * m + 2 * n * n + 6 * n + 48
+
+
+@njit(cache=True, inline="always")
+def _views(ws: np.ndarray, n: int, m: int):  # noqa: ANN202
+    o = 0
+    L = ws[o:o + m]
+    o += m
+    ld = ws[o:o + m]
+    o += m
+    t = ws[o:o + m]
+    o += m
+    tau = ws[o:o + m]
+    o += m
+    slack = ws[o:o + m]
+    o += m
+    lvp = ws[o:o + m]
+    o += m
+    U = ws[o:o + 3 * m].reshape((m, 3))
+    o += 3 * m
+    W = ws[o:o + n * m].reshape((n, m))
+    o += n * m
+    A = ws[o:o + n * n].reshape((n, n))
+    o += n * n
+    b = ws[o:o + n]
+    o += n
+    acc = ws[o:o + n]
+    o += n
+    qd = ws[o:o + n]
+    o += n
+    h = ws[o:o + n]
+    o += n
+    p = ws[o:o + 3]
+    o += 3
+    R = ws[o:o + 9].reshape((3, 3))
+    o += 9
+    bw = ws[o:o + 3]
+    o += 3
+    sc = ws[o:o + 24]  # fd scratch: p2(3) R2(9) u2(3) u3(3) bw2(3) e(3)
+    o += 24
+    q2 = ws[o:o + n]
+    o += n
+    ntmp = ws[o:o + n]
+    return L, ld, t, tau, slack, lvp, U, W, A, b, acc, qd, h, p, R, bw, sc, q2, ntmp
+
+
+# --------------------------------------------------------------------------- platform
+
+
+@njit(cache=True, inline="always")
+def platform_mass_into(motion: int, R: np.ndarray, mass: float, com: np.ndarray,
+                       inertia: np.ndarray, M: np.ndarray) -> None:
+    """Platform mass matrix ``M`` (n, n) in twist coordinates of the frame origin.
+
+    Notes
+    -----
+    With ``c = R com`` (world) and ``I_c = R I R^T`` (about the centre of mass, world axes),
+    Newton-Euler about the origin gives (e.g. Featherstone, *Rigid Body Dynamics Algorithms*,
+    2008, eq. 2.63)::
+
+        M = [[m 1, -m [c]x], [m [c]x, I_c - m [c]x [c]x]]
+
+    restricted to the robot's DOF (planar rigid: rows/columns ``v_x, v_y, omega_z``; the
+    constraint forces act only in the dropped directions, so the kept rows are exact).
+    """
+    n = M.shape[0]
+    for a in range(n):
+        for b_ in range(n):
+            M[a, b_] = 0.0
+    if motion == 0 or motion == 2:
+        for a in range(n):
+            M[a, a] = mass
+        return
+    c0 = R[0, 0] * com[0] + R[0, 1] * com[1] + R[0, 2] * com[2]
+    c1 = R[1, 0] * com[0] + R[1, 1] * com[1] + R[1, 2] * com[2]
+    c2 = R[2, 0] * com[0] + R[2, 1] * com[1] + R[2, 2] * com[2]
+    if motion == 1:
+        M[0, 0] = mass
+        M[1, 1] = mass
+        M[0, 2] = -mass * c1
+        M[2, 0] = -mass * c1
+        M[1, 2] = mass * c0
+        M[2, 1] = mass * c0
+        M[2, 2] = inertia[2, 2] + mass * (c0 * c0 + c1 * c1)
+        return
+    # I_c world = R I R^T
+    for a in range(3):
+        for b_ in range(3):
+            s = 0.0
+            for k in range(3):
+                for j in range(3):
+                    s += R[a, k] * inertia[k, j] * R[b_, j]
+            M[3 + a, 3 + b_] = s
+    # - m [c]x [c]x = m (|c|^2 1 - c c^T)
+    cc = c0 * c0 + c1 * c1 + c2 * c2
+    cv = (c0, c1, c2)
+    for a in range(3):
+        M[a, a] = mass
+        for b_ in range(3):
+            M[3 + a, 3 + b_] += mass * ((cc if a == b_ else 0.0) - cv[a] * cv[b_])
+    # m [c]x block (lower-left) and its transpose -m [c]x (upper-right)
+    M[3, 1] = -mass * c2
+    M[3, 2] = mass * c1
+    M[4, 0] = mass * c2
+    M[4, 2] = -mass * c0
+    M[5, 0] = -mass * c1
+    M[5, 1] = mass * c0
+    for a in range(3):
+        for b_ in range(3):
+            M[b_, 3 + a] = M[3 + a, b_]
+
+
+@njit(cache=True, inline="always")
+def platform_bias_into(motion: int, R: np.ndarray, mass: float, com: np.ndarray,
+                       inertia: np.ndarray, gravity: np.ndarray, nu: np.ndarray,
+                       h: np.ndarray) -> None:
+    """Bias wrench ``h`` (n,): velocity products minus gravity, so ``M nu_dot + h = W t + w``.
+
+    Notes
+    -----
+    ``h = [m w x (w x c) - m g ; w x I_c w + m c x (w x (w x c)) - c x m g]`` restricted to
+    the DOF (``w`` angular velocity, ``c = R com``); ``w`` external wrench without gravity.
+    """
+    c0 = R[0, 0] * com[0] + R[0, 1] * com[1] + R[0, 2] * com[2]
+    c1 = R[1, 0] * com[0] + R[1, 1] * com[1] + R[1, 2] * com[2]
+    c2 = R[2, 0] * com[0] + R[2, 1] * com[1] + R[2, 2] * com[2]
+    g0 = mass * gravity[0]
+    g1 = mass * gravity[1]
+    g2 = mass * gravity[2]
+    if motion == 0:
+        h[0] = -g0
+        h[1] = -g1
+        return
+    if motion == 2:
+        h[0] = -g0
+        h[1] = -g1
+        h[2] = -g2
+        return
+    if motion == 1:
+        w2 = nu[2] * nu[2]
+        h[0] = -mass * w2 * c0 - g0
+        h[1] = -mass * w2 * c1 - g1
+        h[2] = -(c0 * g1 - c1 * g0)
+        return
+    w0, w1, w2_ = nu[3], nu[4], nu[5]
+    # a = w x (w x c)
+    x0 = w1 * c2 - w2_ * c1
+    x1 = w2_ * c0 - w0 * c2
+    x2 = w0 * c1 - w1 * c0
+    a0 = w1 * x2 - w2_ * x1
+    a1 = w2_ * x0 - w0 * x2
+    a2 = w0 * x1 - w1 * x0
+    h[0] = mass * a0 - g0
+    h[1] = mass * a1 - g1
+    h[2] = mass * a2 - g2
+    # I_c w with I_c = R I R^T: R (I (R^T w))
+    r0 = R[0, 0] * w0 + R[1, 0] * w1 + R[2, 0] * w2_
+    r1 = R[0, 1] * w0 + R[1, 1] * w1 + R[2, 1] * w2_
+    r2 = R[0, 2] * w0 + R[1, 2] * w1 + R[2, 2] * w2_
+    s0 = inertia[0, 0] * r0 + inertia[0, 1] * r1 + inertia[0, 2] * r2
+    s1 = inertia[1, 0] * r0 + inertia[1, 1] * r1 + inertia[1, 2] * r2
+    s2 = inertia[2, 0] * r0 + inertia[2, 1] * r1 + inertia[2, 2] * r2
+    i0 = R[0, 0] * s0 + R[0, 1] * s1 + R[0, 2] * s2
+    i1 = R[1, 0] * s0 + R[1, 1] * s1 + R[1, 2] * s2
+    i2 = R[2, 0] * s0 + R[2, 1] * s1 + R[2, 2] * s2
+    h[3] = w1 * i2 - w2_ * i1 + mass * (c1 * a2 - c2 * a1) - (c1 * g2 - c2 * g1)
+    h[4] = w2_ * i0 - w0 * i2 + mass * (c2 * a0 - c0 * a2) - (c2 * g0 - c0 * g2)
+    h[5] = w0 * i1 - w1 * i0 + mass * (c0 * a1 - c1 * a0) - (c0 * g1 - c1 * g0)
+
+
+@njit(cache=True, inline="always")
+def pose_rate_from_twist(motion: int, q: np.ndarray, nu: np.ndarray, qd: np.ndarray) -> None:
+    """``q_dot = G(q)^{-1} nu`` (Z-Y-X Euler rates for the 6-DOF case)."""
+    n = q.shape[0]
+    for a in range(n):
+        qd[a] = nu[a]
+    if motion == 3:
+        ca, sa = np.cos(q[3]), np.sin(q[3])
+        cb, sb = np.cos(q[4]), np.sin(q[4])
+        wx, wy, wz = nu[3], nu[4], nu[5]
+        gd = (ca * wx + sa * wy) / cb
+        qd[4] = -sa * wx + ca * wy
+        qd[5] = gd
+        qd[3] = wz + sb * gd
+
+
+@njit(cache=True, inline="always")
+def twist_acc_from_pose_into(motion: int, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray,
+                             nu: np.ndarray, nud: np.ndarray) -> None:
+    """Twist ``nu = G q_dot`` and its derivative ``nu_dot = G q_ddot + G_dot q_dot``."""
+    n = q.shape[0]
+    for a in range(n):
+        nu[a] = qd[a]
+        nud[a] = qdd[a]
+    if motion == 3:
+        ca, sa = np.cos(q[3]), np.sin(q[3])
+        cb, sb = np.cos(q[4]), np.sin(q[4])
+        ad, bd, gd = qd[3], qd[4], qd[5]
+        nu[3] = -sa * bd + ca * cb * gd
+        nu[4] = ca * bd + sa * cb * gd
+        nu[5] = ad - sb * gd
+        add_, bdd, gdd = qdd[3], qdd[4], qdd[5]
+        nud[3] = (-sa * bdd + ca * cb * gdd - ca * ad * bd
+                  + (-sa * ad * cb - ca * sb * bd) * gd)
+        nud[4] = (ca * bdd + sa * cb * gdd - sa * ad * bd
+                  + (ca * ad * cb - sa * sb * bd) * gd)
+        nud[5] = add_ - sb * gdd - cb * bd * gd
+
+
+# --------------------------------------------------------------------------- cables
+
+
+@njit(cache=True, inline="always")
+def cable_state_into(motion: int, q: np.ndarray, nu: np.ndarray, geom: np.ndarray,
+                     ws: np.ndarray, with_lvp: bool) -> None:
+    """IK plus cable speeds ``l_dot = -W^T nu`` and (optionally) the velocity-product part
+    ``lvp`` of the cable acceleration, ``l_ddot = -W^T nu_dot + lvp``.
+
+    Notes
+    -----
+    For a point exit, with ``B = p + R b`` and ``B_dot = v + w x Rb``:
+    ``lvp = (|B_dot|^2 - (u . B_dot)^2) / L - u . (w x (w x Rb))`` (differentiate
+    ``l_dot = -u . B_dot`` with ``u_dot = -(B_dot - u (u . B_dot)) / L``). For a swivel pulley
+    ``u_dot`` is taken by a central difference of the IK along ``q_dot`` (step ``FD_EPS`` s).
+    """
+    n = q.shape[0]
+    m = geom.shape[0]
+    L, ld, t, tau, slack, lvp, U, W, A, b, acc, qd, h, p, R, bw, sc, q2, ntmp = _views(ws, n, m)
+    ik_into(motion, q, geom, L, U, W, p, R, bw)
+    for i in range(m):
+        s = 0.0
+        for a in range(n):
+            s -= W[a, i] * nu[a]
+        ld[i] = s
+    if not with_lvp:
+        return
+    v0 = nu[0]
+    v1 = nu[1]
+    v2 = nu[2] if motion >= 2 else 0.0
+    w0 = 0.0
+    w1 = 0.0
+    w2 = 0.0
+    if motion == 1:
+        w2 = nu[2]
+    elif motion == 3:
+        w0, w1, w2 = nu[3], nu[4], nu[5]
+    has_pulley = False
+    for i in range(m):
+        if geom[i, 6] > 0.0:
+            has_pulley = True
+    if has_pulley:
+        pose_rate_from_twist(motion, q, nu, qd)
+    for i in range(m):
+        # Rb for this cable
+        b0 = R[0, 0] * geom[i, 3] + R[0, 1] * geom[i, 4] + R[0, 2] * geom[i, 5]
+        b1 = R[1, 0] * geom[i, 3] + R[1, 1] * geom[i, 4] + R[1, 2] * geom[i, 5]
+        b2 = R[2, 0] * geom[i, 3] + R[2, 1] * geom[i, 4] + R[2, 2] * geom[i, 5]
+        Bd0 = v0 + w1 * b2 - w2 * b1
+        Bd1 = v1 + w2 * b0 - w0 * b2
+        Bd2 = v2 + w0 * b1 - w1 * b0
+        x0 = w1 * b2 - w2 * b1
+        x1 = w2 * b0 - w0 * b2
+        x2 = w0 * b1 - w1 * b0
+        c0 = w1 * x2 - w2 * x1
+        c1 = w2 * x0 - w0 * x2
+        c2 = w0 * x1 - w1 * x0
+        u0, u1, u2 = U[i, 0], U[i, 1], U[i, 2]
+        centr = u0 * c0 + u1 * c1 + u2 * c2
+        if geom[i, 6] <= 0.0:
+            uB = u0 * Bd0 + u1 * Bd1 + u2 * Bd2
+            BB = Bd0 * Bd0 + Bd1 * Bd1 + Bd2 * Bd2
+            lvp[i] = (BB - uB * uB) / L[i] - centr
+        else:
+            p2 = sc[0:3]
+            R2 = sc[3:12].reshape((3, 3))
+            u2v = sc[12:15]
+            u3v = sc[15:18]
+            bw2 = sc[18:21]
+            for a in range(n):
+                q2[a] = q[a] + FD_EPS * qd[a]
+            pose_to_frame(motion, q2, p2, R2)
+            cable_one(geom, i, p2, R2, u2v, bw2)
+            for a in range(n):
+                q2[a] = q[a] - FD_EPS * qd[a]
+            pose_to_frame(motion, q2, p2, R2)
+            cable_one(geom, i, p2, R2, u3v, bw2)
+            ud = 0.0
+            ud += (u2v[0] - u3v[0]) * Bd0
+            ud += (u2v[1] - u3v[1]) * Bd1
+            ud += (u2v[2] - u3v[2]) * Bd2
+            lvp[i] = -ud / (2.0 * FD_EPS) - centr
+
+
+# --------------------------------------------------------------------------- right-hand side
+
+
+@njit(cache=True, inline="always")
+def _servo_torque(pc: np.ndarray, sp: float, ang: float, spd: float, z: float) -> float:
+    """Servo motor torque (reel-in positive) and whether it saturated (sign trick: returns
+    the torque; saturation is detected by the caller comparing with the unsaturated value)."""
+    u = pc[2] * (sp - ang) + pc[3] * z - pc[4] * spd  # torque in the +angle direction
+    ts = pc[5]
+    if u > ts:
+        u = ts
+    elif u < -ts:
+        u = -ts
+    w0 = pc[6]
+    if w0 > 0.0 and u * spd > 0.0:
+        lim = ts * max(0.0, 1.0 - abs(spd) / w0)
+        if abs(u) > lim:
+            u = lim if u > 0 else -lim
+    return -u
+
+
+@njit(cache=True, inline="always")
+def _rhs(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
+             pc: np.ndarray, xdot: np.ndarray, ws: np.ndarray) -> None:
+    """Time derivative ``xdot`` of the plant state under command ``cmd`` (m,) (held).
+
+    Parameters
+    ----------
+    x, xdot : (S,) state and its derivative (layout in the module docstring).
+    cmd : (m,) command; its meaning is ``pc[1]`` (tension N, torque N m, motor angle rad,
+        length m).
+    wext : (n,) external wrench on the platform (N, N m), world frame, excluding gravity.
+    rob : packed robot (``cdprkit.control.base.pack_robot``), the true plant.
+    pc : plant config (module docstring). ws : (plant_ws_size(n, m),) scratch; holds the
+        cable signals of this evaluation on return.
+
+    Notes
+    -----
+    Platform (all plants): ``M(q) nu_dot + h(q, nu) = W(q) t + w_ext``.
+
+    ``rigid``: ``t = max(cmd, 0)`` (tension sources; torque commands give ``t = g tau / r``).
+
+    ``rigid_winch`` (seed 000 eqs. 8-14, with the drum angle ``theta = (L - L_home)/r``, i.e.
+    seed 000's ``beta = -theta``): the drum obeys ``J theta_dd + C theta_d = r t - g tau``
+    (seed 000 eq. 11 with ``beta = -theta``), so ``t = (g tau + J theta_dd + C theta_d) / r``
+    (eq. 12). Rigid cables give ``theta_d = l_dot / r`` and
+    ``theta_dd = (-W^T nu_dot + lvp) / r`` (eq. 14), and substituting::
+
+        (M + W D_J W^T) nu_dot = W (g tau / r + D_J lvp + D_C l_dot) + w_ext - h
+
+    with ``D_J = diag(J / r^2)``, ``D_C = diag(C / r^2)``: seed 000's
+    ``M(X) X_dd + N(X, X_d) = S(X) tau`` with ``S = W diag(g / r)``. A negative ``t`` is
+    flagged slack (the inextensible model cannot go slack; it keeps the value).
+
+    ``elastic``: unstretched length ``L0 = L_home + r theta``, strain ``e = (L - L0) / L0``;
+    potential ``V = EA (L - L0)^2 / (2 L0)`` while stretched. Platform-side tension
+    ``t = dV/dL + d_c (l_dot - r theta_d) / L0 = EA e + ...`` (clipped at 0, zero when
+    ``L <= L0``); the drum sees the generalised force ``-dV/dL0 = t_s (1 + e / 2)`` (``t_s``
+    the spring part) plus the same damping force, so that the undamped model is exactly
+    conservative (Lagrange's equations of ``V``); ``J theta_dd = r f_drum - g tau - C theta_d``.
+    """
+    motion = int(rob[0])
+    n = int(rob[1])
+    m = int(rob[2])
+    plant = int(pc[0])
+    kind = int(pc[1])
+    mass = rob[3]
+    com = rob[4:7]
+    inertia = rob[7:16].reshape((3, 3))
+    grav = rob[16:19]
+    o = 19 + 16 * m
+    geom = rob[19:o].reshape((m, 16))
+    rd = rob[o:o + m]
+    Jw = rob[o + m:o + 2 * m]
+    Cw = rob[o + 2 * m:o + 3 * m]
+    gr = rob[o + 3 * m:o + 4 * m]
+    Lh = rob[o + 6 * m:o + 7 * m]
+    EA = rob[o + 7 * m:o + 8 * m]
+    cd = rob[o + 8 * m:o + 9 * m]
+    q = x[0:n]
+    nu = x[n:2 * n]
+    L, ld, t, tau, slack, lvp, U, W, A, b, acc, qd, h, p, R, bw, sc, q2, ntmp = _views(ws, n, m)
+    cable_state_into(motion, q, nu, geom, ws, plant == RIGID_WINCH)
+    so = 2 * n + (2 * m if plant == ELASTIC else 0)
+    # motor torques
+    for i in range(m):
+        if plant == ELASTIC:
+            th = x[2 * n + i]
+            thd = x[2 * n + m + i]
+        else:
+            th = (L[i] - Lh[i]) / rd[i]
+            thd = ld[i] / rd[i]
+        if kind == CMD_TENSION:
+            tau[i] = rd[i] * cmd[i] / gr[i]
+        elif kind == CMD_TORQUE:
+            tau[i] = cmd[i]
+        else:
+            sp = cmd[i] if kind == CMD_MOTOR_ANGLE else gr[i] * (cmd[i] - Lh[i]) / rd[i]
+            e = sp - gr[i] * th
+            tau[i] = _servo_torque(pc, sp, gr[i] * th, gr[i] * thd, x[so + i])
+            xdot[so + i] = e
+    platform_mass_into(motion, R, mass, com, inertia, A)
+    platform_bias_into(motion, R, mass, com, inertia, grav, nu, h)
+    for a in range(n):
+        b[a] = wext[a] - h[a]
+    if plant == RIGID:
+        for i in range(m):
+            ti = cmd[i] if kind == CMD_TENSION else gr[i] * tau[i] / rd[i]
+            slack[i] = 1.0 if ti <= 0.0 else 0.0
+            t[i] = ti if ti > 0.0 else 0.0
+            for a in range(n):
+                b[a] += W[a, i] * t[i]
+    elif plant == RIGID_WINCH:
+        for i in range(m):
+            r2 = rd[i] * rd[i]
+            dj = Jw[i] / r2
+            fi = gr[i] * tau[i] / rd[i] + dj * lvp[i] + Cw[i] / r2 * ld[i]
+            for a in range(n):
+                b[a] += W[a, i] * fi
+                for c in range(n):
+                    A[a, c] += dj * W[a, i] * W[c, i]
+    else:
+        for i in range(m):
+            L0 = Lh[i] + rd[i] * x[2 * n + i]
+            L0d = rd[i] * x[2 * n + m + i]
+            st = L[i] - L0
+            if st > 0.0 and L0 > 0.0:
+                ts = EA[i] * st / L0
+                td = cd[i] * (ld[i] - L0d) / L0
+                ti = ts + td
+                if ti < 0.0:
+                    ti = 0.0
+                    td = -ts
+                fdrum = ts * (1.0 + 0.5 * st / L0) + td
+                slack[i] = 0.0
+            else:
+                ti = 0.0
+                fdrum = 0.0
+                slack[i] = 1.0
+            t[i] = ti
+            for a in range(n):
+                b[a] += W[a, i] * ti
+            xdot[2 * n + i] = x[2 * n + m + i]
+            xdot[2 * n + m + i] = (rd[i] * fdrum - gr[i] * tau[i] - Cw[i] * x[2 * n + m + i]) \
+                / Jw[i]
+    if (motion == 0 or motion == 2) and plant != RIGID_WINCH:
+        for a in range(n):
+            acc[a] = b[a] / mass
+    else:
+        ok = _cholesky_solve(A, b, acc)
+        if not ok:
+            for a in range(n):
+                acc[a] = np.nan
+    if plant == RIGID_WINCH:
+        for i in range(m):
+            s = lvp[i]
+            for a in range(n):
+                s -= W[a, i] * acc[a]
+            thdd = s / rd[i]
+            ti = (gr[i] * tau[i] + Jw[i] * thdd + Cw[i] * ld[i] / rd[i]) / rd[i]
+            t[i] = ti
+            slack[i] = 1.0 if ti <= 0.0 else 0.0
+    pose_rate_from_twist(motion, q, nu, xdot[0:n])
+    for a in range(n):
+        xdot[n + a] = acc[a]
+
+
+@njit(cache=True)
+def rhs_into(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
+             pc: np.ndarray, xdot: np.ndarray, ws: np.ndarray) -> None:
+    """Time derivative of the plant state (see :func:`_rhs` for the equations)."""
+    _rhs(x, cmd, wext, rob, pc, xdot, ws)
+
+
+# --------------------------------------------------------------------------- integrators
+
+
+def integrator_ws_size(S: int) -> int:
+    """Scratch length of :func:`rk4_step` / :func:`semi_implicit_euler_step`."""
+    return 5 * S
+
+
+@njit(cache=True, inline="always")
+def rk4_step(x: np.ndarray, h: float, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
+             pc: np.ndarray, ws: np.ndarray, iws: np.ndarray, k1_ready: bool) -> None:
+    """One classical Runge-Kutta step of length ``h`` (s), in place.
+
+    ``iws`` (5 S,) holds ``k1 | k2 | k3 | k4 | x_tmp``; with ``k1_ready`` the caller already
+    evaluated ``k1 = f(x)`` into ``iws[:S]`` (the loop records the signals of that call).
+    """
+    S = x.shape[0]
+    xt = iws[4 * S:5 * S]
+    for stage in range(4):
+        k = iws[stage * S:(stage + 1) * S]
+        if stage == 0:
+            if k1_ready:
+                continue
+            for j in range(S):
+                xt[j] = x[j]
+        else:
+            c = h if stage == 3 else 0.5 * h
+            kp = iws[(stage - 1) * S:stage * S]
+            for j in range(S):
+                xt[j] = x[j] + c * kp[j]
+        _rhs(xt, cmd, wext, rob, pc, k, ws)
+    for j in range(S):
+        x[j] += h / 6.0 * (iws[j] + 2.0 * iws[S + j] + 2.0 * iws[2 * S + j] + iws[3 * S + j])
+
+
+@njit(cache=True, inline="always")
+def semi_implicit_euler_step(x: np.ndarray, h: float, cmd: np.ndarray, wext: np.ndarray,
+                             rob: np.ndarray, pc: np.ndarray, ws: np.ndarray, iws: np.ndarray,
+                             k1_ready: bool) -> None:
+    """Symplectic (semi-implicit) Euler: velocities first, then positions with the new ones.
+
+    ``nu += h nu_dot(x)``, ``theta_d += h theta_dd(x)``; then ``q += h G(q)^{-1} nu_new``,
+    ``theta += h theta_d_new``; servo integrators ``z += h e(x)``.
+    """
+    S = x.shape[0]
+    n = int(rob[1])
+    m = int(rob[2])
+    k1 = iws[0:S]
+    if not k1_ready:
+        _rhs(x, cmd, wext, rob, pc, k1, ws)
+    elastic = int(pc[0]) == ELASTIC
+    for a in range(n):
+        x[n + a] += h * k1[n + a]
+    if elastic:
+        for i in range(m):
+            x[2 * n + m + i] += h * k1[2 * n + m + i]
+            x[2 * n + i] += h * x[2 * n + m + i]
+    qd = iws[S:S + n]
+    pose_rate_from_twist(int(rob[0]), x[0:n], x[n:2 * n], qd)
+    for a in range(n):
+        x[a] += h * qd[a]
+    so = 2 * n + (2 * m if elastic else 0)
+    for j in range(so, S):
+        x[j] += h * k1[j]
+
+
+@njit(cache=True)
+def integrate(x: np.ndarray, h: float, nsub: int, method: int, cmd: np.ndarray,
+              wext: np.ndarray, rob: np.ndarray, pc: np.ndarray, ws: np.ndarray,
+              iws: np.ndarray, k1_ready: bool) -> None:
+    """``nsub`` substeps of length ``h``; ``method`` 0 RK4, 1 semi-implicit Euler."""
+    for s in range(nsub):
+        ready = k1_ready and s == 0
+        if method == 0:
+            rk4_step(x, h, cmd, wext, rob, pc, ws, iws, ready)
+        else:
+            semi_implicit_euler_step(x, h, cmd, wext, rob, pc, ws, iws, ready)
+
+
+@njit(cache=True)
+def forward_accel_into(rob: np.ndarray, q: np.ndarray, nu: np.ndarray, tensions: np.ndarray,
+                       wext: np.ndarray, acc: np.ndarray, ws: np.ndarray) -> None:
+    """Platform acceleration ``nu_dot`` (n,) for given cable tensions (rigid cables, no
+    winch): ``M nu_dot = W t + w_ext - h``."""
+    n = int(rob[1])
+    x = np.empty(2 * n)
+    x[:n] = q
+    x[n:] = nu
+    xdot = np.empty(2 * n)
+    pc = np.zeros(7)
+    rhs_into(x, tensions, wext, rob, pc, xdot, ws)
+    for a in range(n):
+        acc[a] = xdot[n + a]

@@ -1,0 +1,1 @@
+"""Input/output: run logs and measured-experiment CSV files."""

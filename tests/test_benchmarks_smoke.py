@@ -1,0 +1,56 @@
+"""Every benchmark case runs (once, untimed), so the benchmark code cannot rot."""
+
+from __future__ import annotations
+
+import importlib
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+BENCH = Path(__file__).resolve().parents[1] / "benchmarks"
+sys.path.insert(0, str(BENCH))
+MODULES = sorted(p.stem for p in BENCH.glob("bench_*.py"))
+
+
+@pytest.mark.parametrize("module", MODULES)
+def test_cases_run_once(module):
+    mod = importlib.import_module(module)
+    cases = mod.cases(True)
+    assert cases, f"{module}.cases() returned no case"
+    names = [c.name for c in cases]
+    assert len(set(names)) == len(names)
+    for case in cases:
+        assert isinstance(case.items, int) and case.items >= 1
+        case.ours()
+        if case.peer_fn is not None:
+            assert case.peer
+            case.peer_fn()
+
+
+def test_numpy_peer_agrees_with_cdprkit():
+    bk = importlib.import_module("bench_kinematics")
+    from cdprkit.kinematics import ik, length_jacobian
+
+    robot = bk.robot_8x6()
+    Q = np.asarray(robot.home_pose) + np.array([[0.1, -0.2, 0.1, 0.1, -0.1, 0.2]])
+    L, _, W = bk.numpy_ik(np.asarray(robot.anchors), np.asarray(robot.attachments), Q)
+    res = ik(robot, Q)
+    np.testing.assert_allclose(L, res.lengths, atol=1e-12)
+    np.testing.assert_allclose(W, res.structure_matrix, atol=1e-12)
+    J = bk.numpy_length_jacobian(np.asarray(robot.anchors), np.asarray(robot.attachments), Q[0])
+    np.testing.assert_allclose(J, length_jacobian(robot, Q[0]), atol=1e-12)
+
+
+def test_runner_json_and_timing(capsys):
+    run = importlib.import_module("run")
+    harness = importlib.import_module("_harness")
+    assert run.main(["--json", "-k", "no-such-case"]) == 0
+    assert json.loads(capsys.readouterr().out) == []
+    row = run.run_case(harness.Case("t", lambda: None, "p", lambda: None, 3, ">= 1"), True)
+    assert set(row) >= {"name", "ours_us", "peer", "peer_us", "ratio", "items", "target"}
+    assert row["ours_us"] > 0 and row["ratio"] > 0
+    run.print_table([row])
+    assert "t" in capsys.readouterr().out
