@@ -31,7 +31,7 @@ def test_smooth_errors_match_closed_form() -> None:
     m = tracking_metrics(t, np.zeros_like(t)[:, None], e[:, None], ["x"])
     assert m["ISE"]["x"] == pytest.approx(np.pi, rel=1e-6)  # int sin^2 = pi
     assert m["IAE"]["x"] == pytest.approx(4.0, rel=1e-6)  # int |sin| = 4
-    assert m["ITAE"]["x"] == pytest.approx(4 * np.pi**2 / 2, rel=1e-5)  # int t|sin t|
+    assert m["ITAE"]["x"] == pytest.approx(4 * np.pi, rel=1e-5)  # int t|sin t| = pi + 3 pi
     assert m["MSE"]["x"] == pytest.approx(0.5, rel=1e-6)
     t2 = np.linspace(0, 3, 30001)
     m2 = tracking_metrics(t2, np.zeros((30001, 1)), t2[:, None] ** 1, ["z"])

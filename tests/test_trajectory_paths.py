@@ -27,7 +27,7 @@ PERIODIC = [
 def test_periodic_shapes_close(robots, spec) -> None:
     r = robots["planar_point"]
     tr = build_trajectory(spec, r)
-    q, v, _ = tr.evaluate(np.array([0.0, tr.duration]))
+    q, _v, _ = tr.evaluate(np.array([0.0, tr.duration]))
     np.testing.assert_allclose(q[0], q[1], atol=1e-12)
     assert tr.dof_names == r.dof_names
 
@@ -51,7 +51,7 @@ def test_analytic_derivatives_match_finite_differences(robots, spec) -> None:
     tr = build_trajectory(spec, r)
     t = np.linspace(0.0, tr.duration, 997)[1:-1]
     h = 1e-6
-    q, v, a = tr.evaluate(t)
+    _q, v, a = tr.evaluate(t)
     qp, vp, _ = tr.evaluate(t + h)
     qm, vm, _ = tr.evaluate(t - h)
     # the trapezoid's acceleration jumps at its phase changes: skip those samples

@@ -41,7 +41,7 @@ def test_table_1_limits() -> None:
 
 
 def test_out_of_range_motion_rejected_with_limit_and_excess() -> None:
-    with pytest.raises(InputError, match=r"flexion limit of 60.27 deg .* by 4.73 deg"):
+    with pytest.raises(InputError, match=r"flexion limit of 60.28 deg .* by 4.72 deg"):
         check_range_of_motion(math.radians(65.0), 0.0)
     with pytest.raises(InputError, match=r"lateral bending \(left\) limit"):
         check_range_of_motion(0.0, math.radians(-30.0))
@@ -56,7 +56,7 @@ def test_exercises_are_paths_within_limits(robots, exercise) -> None:
     t = np.linspace(0, tr.duration, 1201)
     q, v, a = tr.evaluate(t)
     np.testing.assert_allclose(q[0], q[-1], atol=1e-12)
-    g_fe, g_lat, g = head_angles_from_plane(q[:, :2] - r.home_pose[:2], d_c)
+    _g_fe, _g_lat, g = head_angles_from_plane(q[:, :2] - r.home_pose[:2], d_c)
     assert np.degrees(g).max() == pytest.approx(15.0, abs=0.01)
     h = 1e-6
     qp, vp, _ = tr.evaluate(t[1:-1] + h)

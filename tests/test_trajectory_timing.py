@@ -67,7 +67,7 @@ def test_via_point_poses_recovered_by_fk(robots) -> None:
     tr = build_trajectory({"type": "circle", "radius": 0.1}, r)
     _, via = sample_via_points(tr, 20)
     vt = ViaPointTrajectory(r, via, "trapezoidal", v_max=5.0, a_max=37.45)
-    q, v, _ = vt.evaluate(vt.via_times)
+    q, _v, _ = vt.evaluate(vt.via_times)
     np.testing.assert_allclose(q, via, atol=1e-8)
 
 
@@ -82,7 +82,18 @@ def test_step_and_cartesian_modes(robots) -> None:
     np.testing.assert_allclose(thd, 0.0)
     ca = ViaPointTrajectory(r, via, "cartesian", v_max=0.05, a_max=0.5)
     t = np.linspace(0, ca.duration, 4001)
-    q, v, a = ca.evaluate(t)
+    _q, v, a = ca.evaluate(t)
     assert np.linalg.norm(v, axis=1).max() <= 0.05 * (1 + 1e-9)
     assert np.linalg.norm(a, axis=1).max() <= 0.5 * (1 + 1e-9)
     np.testing.assert_allclose(ca.evaluate(ca.via_times)[0], via, atol=1e-12)
+
+
+def test_via_points_and_rehab_specs(robots) -> None:
+    r = robots["planar_point"]
+    vt = build_trajectory({"type": "via_points", "n": 50, "v_max": 2.0,
+                           "shape": {"type": "circle", "radius": 0.1}}, r)
+    assert isinstance(vt, ViaPointTrajectory) and vt.motor_via.shape == (50, 4)
+    rh = build_trajectory({"type": "rehab", "exercise": "circumduction", "amplitude": 0.2,
+                           "d_c": 0.3}, r)
+    q, _, _ = rh.evaluate(np.array([0.0]))
+    assert q[0, 0] == pytest.approx(0.3 * np.tan(0.2))

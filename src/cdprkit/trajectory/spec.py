@@ -216,9 +216,42 @@ class ConstantSpec(_Strict):
     duration: Positive = 5.0
 
 
+class ViaPointsSpec(_Strict):
+    """Seed 002 via-point motion: sample ``shape`` (another trajectory spec) into ``n`` via
+    points (the "seed number") and move between them (see
+    :class:`~cdprkit.trajectory.timing.ViaPointTrajectory`). Limits in rad/s and rad/s^2
+    (motor) or m/s and m/s^2 (``cartesian``); defaults 229 rpm and 37.45 rad/s^2."""
+
+    type: Literal["via_points"]
+    shape: dict[str, Any]
+    n: Annotated[int, Field(ge=2)] = 400
+    mode: Literal["trapezoidal", "step", "cartesian"] = "trapezoidal"
+    v_max: Positive = 229 * 2 * math.pi / 60
+    a_max: Positive = 37.45
+    sync: bool = False
+    step_time: Positive = 0.1
+    dwell: NonNegative = 0.0
+
+
+class RehabSpec(_Strict):
+    """Head-neck exercise (seed 002 §3.4) on a planar robot; ``amplitude`` in rad, ``d_c``
+    in m, range of motion from seed 002 Table 1 (``active`` or ``passive``)."""
+
+    type: Literal["rehab"]
+    exercise: Literal["flexion_extension", "lateral_bending", "circumduction"]
+    amplitude: Positive
+    d_c: Positive
+    period: Positive = 10.0
+    cycles: Positive = 1.0
+    center: list[Finite] | None = None
+    rotation: Finite = 0.0
+    range_of_motion: Literal["active", "passive"] = "active"
+
+
 TrajectorySpec = Annotated[
     CircleSpec | OvalSpec | SpiralSpec | LissajousSpec | InfinitySpec | SquareSpec
-    | RectangleSpec | TriangleSpec | PointToPointSpec | WaypointsCsvSpec | ConstantSpec,
+    | RectangleSpec | TriangleSpec | PointToPointSpec | WaypointsCsvSpec | ConstantSpec
+    | ViaPointsSpec | RehabSpec,
     Field(discriminator="type"),
 ]
 """Discriminated union of every trajectory config (selected by ``type``)."""
@@ -226,7 +259,8 @@ TrajectorySpec = Annotated[
 _ADAPTER: TypeAdapter[Any] = TypeAdapter(TrajectorySpec)
 
 SHAPES = ("circle", "oval", "spiral", "lissajous", "sinusoidal", "infinity", "square",
-          "rectangle", "triangle", "point_to_point", "waypoints_csv", "constant")
+          "rectangle", "triangle", "point_to_point", "waypoints_csv", "constant", "via_points",
+          "rehab")
 
 
 def parse_trajectory_spec(data: Any) -> Any:
@@ -386,6 +420,19 @@ def build_trajectory(spec: Any, robot: Robot) -> Trajectory:
                             spec.accel_fraction)
     if isinstance(spec, ConstantSpec):
         return ConstantPose(_vec(spec.pose, n, robot.home_pose, "pose"), spec.duration, names)
+    if isinstance(spec, ViaPointsSpec):
+        from .timing import ViaPointTrajectory, sample_via_points
+
+        inner = build_trajectory(spec.shape, robot)
+        _, via = sample_via_points(inner, spec.n)
+        return ViaPointTrajectory(robot, via, spec.mode, spec.v_max, spec.a_max, spec.sync,
+                                  spec.step_time, spec.dwell)
+    if isinstance(spec, RehabSpec):
+        from .rehab import RangeOfMotion, rehab_exercise
+
+        return rehab_exercise(robot, spec.exercise, spec.amplitude, spec.d_c, spec.period,
+                              spec.cycles, spec.center, spec.rotation,
+                              RangeOfMotion.table_1(spec.range_of_motion))
     if isinstance(spec, WaypointsCsvSpec):
         t, q = _read_waypoints(spec.path, robot)
         return SplinePath(t, q, names, spec.interpolation)

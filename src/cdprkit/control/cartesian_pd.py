@@ -1,0 +1,65 @@
+"""Cartesian PD with model feed-forward and tension distribution.
+
+``a = q_dd_ref + Kd (q_d_ref - q_d) + Kp (q_ref - q)`` (pose coordinates, per axis), then the
+cable wrench ``f = M(q) nu_dot(a) + h(q, nu)`` of the controller's model is distributed with the
+improved closed form (``t_min <= t <= t_max``). Command kind: cable tensions. With
+``feedforward: false`` the model terms are dropped except gravity: ``f = M(q) a_fb - w_g``.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+from numba import njit
+
+from .base import CommandKind, Controller, ControllerConfig, expand_gain, register_controller
+from .feedforward import tensions_for_accel, wrench_ws_size
+
+
+class CartesianPDConfig(ControllerConfig):
+    """``controller: {type: cartesian_pd, kp: [..], kd: [..]}``.
+
+    kp : 1/s^2, one value or one per DOF. kd : 1/s, one value or one per DOF.
+    feedforward : include the reference acceleration (default true).
+    """
+
+    type: Literal["cartesian_pd"] = "cartesian_pd"
+    kp: float | list[float] = 400.0
+    kd: float | list[float] = 40.0
+    feedforward: bool = True
+
+
+@njit(cache=True)
+def cartesian_pd_step(t, dt, meas, ref, params, state, rob, ws, out):  # noqa: ANN001, ANN201
+    """PD on the pose error + inverse dynamics + ICF; aux ``[icf_status, |e|]``."""
+    n = int(rob[1])
+    m = int(rob[2])
+    a = ws[0:n]
+    e2 = 0.0
+    ff = params[2 * n]
+    for k in range(n):
+        e = ref[k] - meas[k]
+        ed = ref[n + k] - meas[n + k]
+        a[k] = ff * ref[2 * n + k] + params[k] * e + params[n + k] * ed
+        e2 += e * e
+    st = tensions_for_accel(meas[0:n], meas[n:2 * n], a, rob, ws[n:], out[0:m])
+    out[m] = st
+    out[m + 1] = np.sqrt(e2)
+
+
+@register_controller
+class CartesianPD(Controller):
+    """Cartesian PD + inverse dynamics + tension distribution (command: tensions)."""
+
+    config_cls = CartesianPDConfig
+    kind = CommandKind.TENSION
+    step = staticmethod(cartesian_pd_step)
+
+    def build_params(self) -> np.ndarray:
+        n, m = self.robot.n_dof, self.robot.n_cables
+        cfg = self.config
+        self.workspace_size = n + wrench_ws_size(n, m)
+        self.aux_names = ("icf_status", "error_norm")
+        return np.concatenate([expand_gain(cfg.kp, n, "kp"), expand_gain(cfg.kd, n, "kd"),
+                               [1.0 if cfg.feedforward else 0.0]])

@@ -1,0 +1,190 @@
+"""Plant models (Python layer): configs, initial states, stable step sizes, accelerations.
+
+Three cable models (see :func:`cdprkit.dynamics._kernels._rhs` for the equations):
+
+* ``rigid``: inextensible cables as ideal tension sources, no winch dynamics;
+* ``rigid_winch``: inextensible cables with the drum inertia ``J`` and viscous damping ``C``
+  coupled in (seed 000, eqs. 8-14), giving ``M(X) X_dd + N(X, X_d) = S(X) tau``;
+* ``elastic``: axial springs ``EA / L0`` with damping, force only while stretched (slack is a
+  state), the drum angles as separate states driven by the motor torque.
+
+Platform models follow from the robot's motion type: planar point mass (2 DOF), planar rigid
+body (3), spatial point mass (3), spatial rigid body (6, Newton-Euler about the origin with the
+centre-of-mass offset, gravity).
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from typing import Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from ..control.base import pack_robot
+from ..errors import InputError, SimulationError
+from ..model.robot import Robot
+from . import _kernels as K
+
+PlantName = Literal["rigid", "rigid_winch", "elastic"]
+
+
+class ActuatorConfig(BaseModel):
+    """Position servo for MOTOR_ANGLE / LENGTH commands (seed 002's Dynamixel MX-64 defaults).
+
+    ``tau = -sat(kp e + ki int(e) - kd omega)`` with ``e`` the motor-angle error (rad), limited
+    to the stall torque and by the linear torque-speed line through the no-load speed.
+    """
+
+    model_config = ConfigDict(extra="forbid")
+    kp: float = Field(20.0, ge=0, description="N m/rad")
+    ki: float = Field(0.0, ge=0, description="N m/(rad s)")
+    kd: float = Field(0.5, ge=0, description="N m s/rad")
+    stall_torque: float = Field(6.0, gt=0, description="N m (MX-64 at 12 V)")
+    no_load_speed: float = Field(6.6, gt=0, description="rad/s (63 rpm)")
+
+
+class PlantConfig(BaseModel):
+    """``plant:`` section of a scenario."""
+
+    model_config = ConfigDict(extra="forbid")
+    model: PlantName = "rigid_winch"
+    integrator: Literal["rk4", "semi_implicit_euler"] = "rk4"
+    substeps: int | Literal["auto"] = 1
+    stable_step: Literal["error", "warn", "off"] = "error"
+
+
+def plant_code(name: str) -> int:
+    return K.PLANT_NAMES.index(name)
+
+
+def plant_vector(plant: str, kind: int, actuator: ActuatorConfig | None = None) -> np.ndarray:
+    """The ``pc`` vector of the kernels."""
+    a = actuator or ActuatorConfig()
+    return np.array([plant_code(plant), int(kind), a.kp, a.ki, a.kd, a.stall_torque,
+                     a.no_load_speed], float)
+
+
+def largest_stable_step(robot: Robot, pose: np.ndarray, integrator: str = "rk4") -> float:
+    """Largest step (s) for which the linearised elastic cable model stays stable.
+
+    Notes
+    -----
+    The undamped cable-winch system linearised at ``pose`` has stiffness
+    ``K = [[W k W^T, -W k r], [-r k W^T, r k r]]`` (``k = EA / L``) and mass
+    ``blockdiag(M, J)``; with ``w_max`` its highest natural frequency, RK4 is stable for
+    ``h w_max < 2.785`` (its stability boundary on the imaginary axis; with a margin we use
+    2.5) and semi-implicit Euler for ``h w_max < 2``.
+    """
+    import scipy.linalg
+
+    from ..kinematics import ik
+
+    res = ik(robot, pose, check_bounds=False)
+    W = res.structure_matrix
+    k = robot.stiffness_EA / res.lengths
+    r = robot.drum_radius
+    n, m = W.shape
+    Kf = np.zeros((n + m, n + m))
+    Kf[:n, :n] = W @ np.diag(k) @ W.T
+    Kf[:n, n:] = -W * (k * r)
+    Kf[n:, :n] = Kf[:n, n:].T
+    Kf[n:, n:] = np.diag(k * r * r)
+    Mp = np.zeros((n, n))
+    rob = pack_robot(robot)
+    from ..kinematics.rotations import rot_zyx
+
+    if robot.motion.code == 3:
+        R = rot_zyx(pose[3:6])
+    elif robot.motion.code == 1:
+        c, s = math.cos(pose[2]), math.sin(pose[2])
+        R = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]])
+    else:
+        R = np.eye(3)
+    K.platform_mass_into(robot.motion.code, R, robot.mass, rob[4:7], rob[7:16].reshape(3, 3),
+                         Mp)
+    Mf = scipy.linalg.block_diag(Mp, np.diag(robot.winch_inertia))
+    w2 = scipy.linalg.eigh(Kf, Mf, eigvals_only=True)
+    wmax = math.sqrt(max(float(w2.max()), 1e-300))
+    return (2.5 if integrator == "rk4" else 2.0) / wmax
+
+
+def check_step(robot: Robot, pose: np.ndarray, plant: PlantConfig, dt: float) -> int:
+    """Number of substeps per control period; refuses (or warns about) unstable steps."""
+    if plant.model != "elastic":
+        return 1 if plant.substeps == "auto" else int(plant.substeps)
+    if np.any(robot.winch_inertia <= 0):
+        raise SimulationError("the elastic plant needs winch_inertia > 0 for every cable "
+                              "(the drum angle is a state); set it in the robot file")
+    hmax = largest_stable_step(robot, pose, plant.integrator)
+    if plant.substeps == "auto":
+        return max(1, math.ceil(dt / hmax))
+    nsub = int(plant.substeps)
+    if nsub < 1:
+        raise InputError("plant.substeps must be >= 1 or 'auto'")
+    h = dt / nsub
+    if h > hmax and plant.stable_step != "off":
+        msg = (f"integration step {h:.3g} s is too large for the cable stiffness: the largest "
+               f"stable {plant.integrator} step is {hmax:.3g} s; use plant.substeps >= "
+               f"{math.ceil(dt / hmax)} (or 'auto') or a higher control rate")
+        if plant.stable_step == "error":
+            raise SimulationError(msg)
+        warnings.warn(msg, RuntimeWarning, stacklevel=3)
+    return nsub
+
+
+def forward_dynamics(robot: Robot, pose: object, twist: object, tensions: object,
+                     wrench: object | None = None) -> np.ndarray:
+    """Platform acceleration (twist derivative, SI) for given cable tensions.
+
+    Rigid cables, no winch: ``M(q) nu_dot + h(q, nu) = W(q) t + w_ext``.
+
+    Parameters
+    ----------
+    pose : (n,) m, rad.  twist : (n,) ``(v, omega)`` of the platform origin, world frame.
+    tensions : (m,) N (>= 0; negative values are treated as slack, 0).
+    wrench : (n,) external wrench without gravity (N, N m); default zero.
+
+    Returns
+    -------
+    (n,) ``nu_dot`` (m/s^2, rad/s^2).
+    """
+    n, m = robot.n_dof, robot.n_cables
+
+    def vec(v: object, k: int, name: str) -> np.ndarray:
+        a = np.asarray(v, float).reshape(-1)
+        if a.shape[0] != k or not np.all(np.isfinite(a)):
+            raise InputError(f"{name} needs {k} finite values, got {a.shape[0]}")
+        return np.ascontiguousarray(a)
+
+    q = vec(pose, n, "pose")
+    nu = vec(twist, n, "twist")
+    t = vec(tensions, m, "tensions")
+    w = np.zeros(n) if wrench is None else vec(wrench, n, "wrench")
+    acc = np.zeros(n)
+    K.forward_accel_into(pack_robot(robot), q, nu, t, w, acc, np.zeros(K.plant_ws_size(n, m)))
+    return acc
+
+
+def initial_state(robot: Robot, plant: str, servo: bool, pose: np.ndarray,
+                  twist: np.ndarray, tensions: np.ndarray | None = None) -> np.ndarray:
+    """Plant state at ``pose``/``twist``; elastic cables pre-stretched to ``tensions``.
+
+    The unstretched length holding tension ``t`` at length ``L`` is
+    ``L0 = EA L / (EA + t)``; the drum angle is ``(L0 - L_home) / r`` and its speed
+    ``l_dot / r`` (no stretch rate).
+    """
+    from ..kinematics import cable_speeds, ik
+
+    n, m = robot.n_dof, robot.n_cables
+    x = np.zeros(K.state_size(n, m, plant_code(plant), servo))
+    x[:n] = pose
+    x[n:2 * n] = twist
+    if plant == "elastic":
+        L = ik(robot, pose, check_bounds=False).lengths
+        t = np.zeros(m) if tensions is None else np.maximum(tensions, 0.0)
+        L0 = robot.stiffness_EA * L / (robot.stiffness_EA + t)
+        x[2 * n:2 * n + m] = (L0 - robot.home_lengths) / robot.drum_radius
+        x[2 * n + m:2 * n + 2 * m] = cable_speeds(robot, pose, twist) / robot.drum_radius
+    return x
