@@ -14,8 +14,9 @@ from rich.table import Table
 from ..errors import InputError
 from ..model import Robot, load_robot
 
-console = Console()
-err_console = Console(stderr=True)
+# Wide enough for the tables when the output is piped (rich falls back to 80 columns).
+console = Console(width=None if sys.stdout.isatty() else 132)
+err_console = Console(stderr=True, width=None if sys.stderr.isatty() else 132)
 
 ROBOT_HELP = "Library robot name (see `cdpr robots`) or path to a robot YAML file."
 

@@ -38,9 +38,10 @@ def robots(json_out: JsonOpt = False) -> None:
         r = load_robot(name)
         rows.append([name, r.motion.value, r.n_dof, r.n_cables,
                      "yes" if r.has_pulleys else "no", "yes" if r.underactuated else "no",
-                     r.metadata["source"][:40]])
-    console.print(table("cdprkit robot library", ["name", "motion", "DOF", "cables", "pulleys",
-                                                  "under-actuated", "source"], rows))
+                     float(r.mass)])
+    console.print(table("cdprkit robot library (`cdpr show NAME` for details and sources)",
+                        ["name", "motion", "DOF", "cables", "pulleys", "under-act.", "mass (kg)"],
+                        rows))
 
 
 def show(robot: RobotArg, json_out: JsonOpt = False) -> None:

@@ -15,6 +15,8 @@ the last attempt, which violates a bound or the wrench equation), ``2`` rank-def
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numba import njit, prange
 
@@ -443,32 +445,24 @@ def gravity_wrench_into(motion: int, R: np.ndarray, mass: float, com: np.ndarray
 
 # --------------------------------------------------------------------------- workspace
 @njit(cache=True, inline="always")
-def _normal(W: np.ndarray, idx: np.ndarray, k: int, M: np.ndarray, e: np.ndarray,
-            piv: np.ndarray) -> bool:
-    """Unit normal ``e`` (n,) to the ``k = n - 1`` columns ``W[:, idx]``; False if dependent.
+def _null_vec(M: np.ndarray, k: int, nc: int, x: np.ndarray, piv: np.ndarray) -> bool:
+    """Null vector ``x`` (nc,) of the (k, nc = k + 1) matrix ``M`` (destroyed), unnormalised.
 
-    Gaussian elimination with full pivoting on the (n-1, n) matrix of those columns; the
-    column left without pivot is the free variable of the null vector.
+    Gaussian elimination with full pivoting; False if ``M`` has rank below ``k``.
     """
-    n = W.shape[0]
-    if n == 1:
-        e[0] = 1.0
-        return True
     scale = 0.0
     for r in range(k):
-        for c in range(n):
-            M[r, c] = W[c, idx[r]]
+        for c in range(nc):
             scale = max(scale, abs(M[r, c]))
     thr = 1e-10 * scale
-    for c in range(n):
+    for c in range(nc):
         piv[c] = c
     for r in range(k):
-        # full pivot in the remaining block
         br = r
         bc = r
         bv = 0.0
         for rr in range(r, k):
-            for cc in range(r, n):
+            for cc in range(r, nc):
                 v = abs(M[rr, piv[cc]])
                 if v > bv:
                     bv = v
@@ -477,7 +471,7 @@ def _normal(W: np.ndarray, idx: np.ndarray, k: int, M: np.ndarray, e: np.ndarray
         if not bv > thr:
             return False
         if br != r:
-            for cc in range(n):
+            for cc in range(nc):
                 tmp = M[r, cc]
                 M[r, cc] = M[br, cc]
                 M[br, cc] = tmp
@@ -486,26 +480,19 @@ def _normal(W: np.ndarray, idx: np.ndarray, k: int, M: np.ndarray, e: np.ndarray
             piv[r] = piv[bc]
             piv[bc] = tmp2
         pc = piv[r]
-        d = M[r, pc]
+        dd = M[r, pc]
         for rr in range(r + 1, k):
-            fac = M[rr, pc] / d
+            fac = M[rr, pc] / dd
             if fac != 0.0:
-                for cc in range(r, n):
+                for cc in range(r, nc):
                     M[rr, piv[cc]] -= fac * M[r, piv[cc]]
-    # free variable piv[n-1] = 1, back-substitute the pivot variables
-    e[piv[n - 1]] = 1.0
+    x[piv[nc - 1]] = 1.0
     for r in range(k - 1, -1, -1):
         pc = piv[r]
         s = 0.0
-        for cc in range(r + 1, n):
-            s += M[r, piv[cc]] * e[piv[cc]]
-        e[pc] = -s / M[r, pc]
-    s = 0.0
-    for c in range(n):
-        s += e[c] * e[c]
-    s = 1.0 / np.sqrt(s)
-    for c in range(n):
-        e[c] *= s
+        for cc in range(r + 1, nc):
+            s += M[r, piv[cc]] * x[piv[cc]]
+        x[pc] = -s / M[r, pc]
     return True
 
 
@@ -523,9 +510,117 @@ def _next_combination(idx: np.ndarray, k: int, m: int) -> bool:
     return True
 
 
+@njit(cache=True, inline="always")
+def _pinv_null(W: np.ndarray, A: np.ndarray, rhs: np.ndarray, y: np.ndarray, P: np.ndarray,
+               Pi: np.ndarray, Nb: np.ndarray) -> bool:
+    """``P = (W W^T)^{-1} W`` (n, m) and an orthonormal null-space basis ``Nb`` (m, m - n).
+
+    False if ``W`` is rank deficient.
+    """
+    n, m = W.shape
+    d = m - n
+    for a in range(n):
+        for b in range(a + 1):
+            s = 0.0
+            for i in range(m):
+                s += W[a, i] * W[b, i]
+            A[a, b] = s
+            A[b, a] = s
+    if not _chol(A, n):
+        return False
+    for j in range(m):
+        for a in range(n):
+            rhs[a] = W[a, j]
+        _chol_solve(A, n, rhs, y)
+        for a in range(n):
+            P[a, j] = y[a]
+    if d == 0:
+        return True
+    for i in range(m):
+        for j in range(m):
+            s = 0.0
+            for a in range(n):
+                s += W[a, i] * P[a, j]
+            Pi[i, j] = (1.0 if i == j else 0.0) - s
+    for c in range(d):  # Gram-Schmidt with column pivoting on the projector
+        best = -1
+        bn = 0.0
+        for j in range(m):
+            s = 0.0
+            for i in range(m):
+                s += Pi[i, j] * Pi[i, j]
+            if s > bn:
+                bn = s
+                best = j
+        if best < 0 or bn < 1e-20:
+            return False
+        nrm = np.sqrt(bn)
+        for i in range(m):
+            Nb[i, c] = Pi[i, best] / nrm
+        for j in range(m):
+            s = 0.0
+            for i in range(m):
+                s += Nb[i, c] * Pi[i, j]
+            for i in range(m):
+                Pi[i, j] -= s * Nb[i, c]
+    return True
+
+
+@njit(cache=True, inline="always")
+def _facet(Nb: np.ndarray, C: np.ndarray, d: int, M: np.ndarray, c: np.ndarray,
+           piv: np.ndarray) -> bool:
+    """Coefficients ``c`` (d + 1,) on the cables ``C`` of a row-space vector vanishing on the
+    other cables: the null vector of ``Nb[C]^T`` (generalised cross product)."""
+    if d == 0:
+        c[0] = 1.0
+        return True
+    if d == 1:
+        c[0] = Nb[C[1], 0]
+        c[1] = -Nb[C[0], 0]
+        return c[0] * c[0] + c[1] * c[1] > 1e-20
+    if d == 2:
+        a0, a1, a2 = Nb[C[0], 0], Nb[C[1], 0], Nb[C[2], 0]
+        b0, b1, b2 = Nb[C[0], 1], Nb[C[1], 1], Nb[C[2], 1]
+        c[0] = a1 * b2 - a2 * b1
+        c[1] = a2 * b0 - a0 * b2
+        c[2] = a0 * b1 - a1 * b0
+        return c[0] * c[0] + c[1] * c[1] + c[2] * c[2] > 1e-20
+    for r in range(d):
+        for j in range(d + 1):
+            M[r, j] = Nb[C[j], r]
+    return _null_vec(M, d, d + 1, c, piv)
+
+
 def margin_workspace_size(n: int, m: int) -> int:
-    """Length of the scratch array :func:`capacity_margin_into` needs."""
-    return (n - 1) * n + 2 * n + m + 8
+    """Length of the scratch array :func:`capacity_margin_into` and
+    :func:`closure_margin_into` need."""
+    d1 = max(m - n, 1)
+    return n * n + 4 * n + n * m + m * m + m * d1 + (d1 + 1) * (d1 + 1) + 8
+
+
+@njit(cache=True, inline="always")
+def _margin_scratch(ws: np.ndarray, n: int, m: int) -> tuple[Any, ...]:
+    d = m - n
+    A = ws[0:n * n].reshape((n, n))
+    o = n * n
+    rhs = ws[o:o + n]
+    o += n
+    y = ws[o:o + n]
+    o += n
+    P = ws[o:o + n * m].reshape((n, m))
+    o += n * m
+    Pi = ws[o:o + m * m].reshape((m, m))
+    o += m * m
+    Nb = ws[o:o + m * max(d, 1)].reshape((m, max(d, 1)))
+    o += m * max(d, 1)
+    c = ws[o:o + d + 1]
+    o += d + 1
+    e = ws[o:o + n]
+    o += n
+    wc = ws[o:o + n]
+    o += n
+    M = ws[o:o + max(d, 1) * (d + 1)].reshape((max(d, 1), d + 1))
+    return A, rhs, y, P, Pi, Nb, c, e, wc, M
 
 
 @njit(cache=True)
@@ -540,63 +635,71 @@ def capacity_margin_into(W: np.ndarray, t_min: np.ndarray, t_max: np.ndarray,
     W : (n, m) structure matrix. t_min, t_max : (m,) tension bounds (N).
     fc, fh : (n,) centre and half-widths of the box of wrenches the cables must produce
         (``f = -w_ext``; N, N m).
-    ws : (margin_workspace_size(n, m),) float64 scratch; idx : (n,) int64, piv : (n,) int64
-        scratch.
+    ws : (margin_workspace_size(n, m),) float64 scratch; idx, piv : (m,) int64 scratch.
 
     Returns
     -------
     float
         ``s = min_e [h_Z(e) - h_B(e)]`` over the unit facet normals ``e`` of the zonotope (in
         the mixed N / N m units of the wrench); ``s >= 0`` iff the whole box is available.
-        ``-inf`` when ``W`` has rank below ``n - 1``.
+        ``-inf`` when ``W`` is rank deficient or ``m < n``.
 
     Notes
     -----
-    Available wrench set ``Z = {W t : t_min <= t <= t_max}`` is a zonotope with centre
-    ``W t_c`` and generators ``w_i dt_i / 2``; its facet normals are the normals of the
-    hyperplanes spanned by ``n - 1`` independent columns of ``W`` (Gouttefarde & Gosselin,
-    IEEE T-RO 2006; Bouchard, Gosselin, Moore, ASME JMR 2010, "hyperplane shifting"). The
-    support functions are ``h_Z(e) = e . W t_c + sum_i |e . w_i| dt_i / 2`` and
-    ``h_B(e) = e . fc + sum_k |e_k| fh_k``; the capacity margin is their smallest difference
-    over ``+-e`` (Guay, Cardou, Cruz-Ruiz, Caro, ARK 2014).
+    The available wrench set ``Z = {W t : t_min <= t <= t_max}`` is a zonotope with centre
+    ``W t_c`` and generators ``w_i dt_i / 2``; its facets are parallel to the hyperplanes
+    spanned by ``n - 1`` independent columns of ``W`` (Gouttefarde & Gosselin, IEEE T-RO
+    2006; Bouchard, Gosselin, Moore, ASME JMR 2010, "hyperplane shifting"). With
+    ``h_Z(e) = e . W t_c + sum_i |e . w_i| dt_i / 2`` and ``h_B(e) = e . fc + sum_k |e_k|
+    fh_k`` the capacity margin is ``min`` over facet normals ``+-e`` of ``h_Z - h_B`` (Guay,
+    Cardou, Cruz-Ruiz, Caro, ARK 2014).
+
+    Implementation: a facet normal ``e`` orthogonal to the columns ``S`` has
+    ``c = W^T e`` zero on ``S``; ``c`` lies in the row space of ``W``, i.e. is orthogonal to
+    the null-space basis ``N`` (m, d = m - n), so on the complement ``C`` (d + 1 cables)
+    ``c_C`` is the null vector of ``N_C^T`` (a ``d x (d + 1)`` generalised cross product) and
+    ``e = (W W^T)^{-1} W c``. Each of the ``C(m, d + 1)`` facets then costs O(n d).
     """
     n, m = W.shape
-    k = n - 1
-    M = ws[0:k * n].reshape((k, n)) if k > 0 else ws[0:n].reshape((1, n))
-    o = max(k, 1) * n
-    e = ws[o:o + n]
-    o += n
-    wc = ws[o:o + n]
-    o += n
-    ea = ws[o:o + m]
+    if m < n:
+        return -np.inf
+    d = m - n
+    A, rhs, y, P, Pi, Nb, c, e, wc, M = _margin_scratch(ws, n, m)
+    if not _pinv_null(W, A, rhs, y, P, Pi, Nb):
+        return -np.inf
     for a in range(n):
         s = 0.0
         for i in range(m):
             s += W[a, i] * 0.5 * (t_min[i] + t_max[i])
         wc[a] = s - fc[a]
+    k = d + 1
     for j in range(k):
         idx[j] = j
     best = np.inf
-    if k > m:
-        return -np.inf
     while True:
-        if _normal(W, idx, k, M, e, piv):
-            sc = 0.0
-            hb = 0.0
+        if _facet(Nb, idx, d, M, c, piv):
+            ne = 0.0
             for a in range(n):
-                sc += e[a] * wc[a]
-                hb += abs(e[a]) * fh[a]
-            hz = 0.0
-            for i in range(m):
                 s = 0.0
+                for j in range(k):
+                    s += P[a, idx[j]] * c[j]
+                e[a] = s
+                ne += s * s
+            if ne > 0.0:
+                ne = np.sqrt(ne)
+                sc = 0.0
+                hb = 0.0
                 for a in range(n):
-                    s += e[a] * W[a, i]
-                ea[i] = s
-                hz += abs(s) * 0.5 * (t_max[i] - t_min[i])
-            d = hz - hb - abs(sc)  # worst of +e and -e
-            if d < best:
-                best = d
-        if k == 0 or not _next_combination(idx, k, m):
+                    sc += e[a] * wc[a]
+                    hb += abs(e[a]) * fh[a]
+                hz = 0.0
+                for j in range(k):
+                    i = idx[j]
+                    hz += abs(c[j]) * 0.5 * (t_max[i] - t_min[i])
+                val = (hz - hb - abs(sc)) / ne  # worst of +e and -e
+                if val < best:
+                    best = val
+        if not _next_combination(idx, k, m):
             break
     if best == np.inf:
         return -np.inf
@@ -606,36 +709,44 @@ def capacity_margin_into(W: np.ndarray, t_min: np.ndarray, t_max: np.ndarray,
 @njit(cache=True)
 def closure_margin_into(W: np.ndarray, ws: np.ndarray, idx: np.ndarray,
                         piv: np.ndarray) -> float:
-    """Wrench-closure margin: ``min_e min(max_i e.w_i, max_i -e.w_i)`` over facet normals.
+    """Wrench-closure margin: ``min_e min(max_i e.w_i, max_i -e.w_i)`` over unit facet
+    normals ``e`` of the cone of ``W`` (dimensionless for unit columns).
 
-    Positive iff the columns of ``W`` positively span R^n (every wrench is producible with
-    non-negative tensions; Gouttefarde & Gosselin 2006). Same scratch as
-    :func:`capacity_margin_into`; ``-inf`` if the rank of ``W`` is below ``n``.
+    Positive iff the columns of ``W`` positively span R^n, so that any wrench can be
+    balanced with non-negative tensions (Gouttefarde & Gosselin, IEEE T-RO 2006). Same
+    scratch as :func:`capacity_margin_into`; ``-inf`` if ``W`` is rank deficient or
+    ``m < n + 1``.
     """
     n, m = W.shape
-    k = n - 1
-    if k > m or m < n + 1:
+    if m < n + 1:
         return -np.inf
-    M = ws[0:k * n].reshape((k, n)) if k > 0 else ws[0:n].reshape((1, n))
-    o = max(k, 1) * n
-    e = ws[o:o + n]
+    d = m - n
+    A, rhs, y, P, Pi, Nb, c, e, wc, M = _margin_scratch(ws, n, m)
+    if not _pinv_null(W, A, rhs, y, P, Pi, Nb):
+        return -np.inf
+    k = d + 1
     for j in range(k):
         idx[j] = j
     best = np.inf
     while True:
-        if _normal(W, idx, k, M, e, piv):
-            hi = -np.inf
-            lo = -np.inf
-            for i in range(m):
+        if _facet(Nb, idx, d, M, c, piv):
+            ne = 0.0
+            for a in range(n):
                 s = 0.0
-                for a in range(n):
-                    s += e[a] * W[a, i]
-                hi = max(hi, s)
-                lo = max(lo, -s)
-            d = min(hi, lo)
-            if d < best:
-                best = d
-        if k == 0 or not _next_combination(idx, k, m):
+                for j in range(k):
+                    s += P[a, idx[j]] * c[j]
+                ne += s * s
+            if ne > 0.0:
+                ne = np.sqrt(ne)
+                hi = 0.0
+                lo = 0.0
+                for j in range(k):
+                    hi = max(hi, c[j])
+                    lo = max(lo, -c[j])
+                val = min(hi, lo) / ne
+                if val < best:
+                    best = val
+        if not _next_combination(idx, k, m):
             break
     if best == np.inf:
         return -np.inf
@@ -722,7 +833,9 @@ def workspace_batch(motion: int, Q: np.ndarray, geom: np.ndarray, t_min: np.ndar
     N = Q.shape[0]
     m = geom.shape[0]
     n = Q.shape[1]
-    size = max(n * n + 3 * n + 2 * m, (n - 1) * n + 2 * n + m + 8) + n
+    d1 = max(m - n, 1)
+    size = max(n * n + 3 * n + 2 * m,
+               n * n + 4 * n + n * m + m * m + m * d1 + (d1 + 1) * (d1 + 1) + 8)
     nthreads = 64
     chunk = (N + nthreads - 1) // nthreads
     for c in prange(nthreads):
@@ -736,8 +849,8 @@ def workspace_batch(motion: int, Q: np.ndarray, geom: np.ndarray, t_min: np.ndar
         f = np.empty(n)
         t = np.empty(m)
         ws = np.empty(size)
-        idx = np.empty(n, dtype=np.int64)
-        piv = np.empty(n, dtype=np.int64)
+        idx = np.empty(m + 1, dtype=np.int64)
+        piv = np.empty(m + 1, dtype=np.int64)
         for k in range(c * chunk, min(N, (c + 1) * chunk)):
             out[k] = _pose_criterion(motion, Q[k], geom, t_min, t_max, mass, com, g, wc, fh,
                                      use_gravity, criterion, method, L, U, W, p, R, bw, fc, f,

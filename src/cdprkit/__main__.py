@@ -1,0 +1,7 @@
+"""``python -m cdprkit`` runs the ``cdpr`` command line."""
+
+import sys
+
+from .cli import main
+
+sys.exit(main())

@@ -1,0 +1,7 @@
+"""``python -m cdprkit.cli`` runs the ``cdpr`` command line."""
+
+import sys
+
+from . import main
+
+sys.exit(main())

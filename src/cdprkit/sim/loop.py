@@ -1,0 +1,362 @@
+"""``simulate``: the closed loop plant <-> sensors <-> controller <-> reference -> :class:`Run`.
+
+The loop body is compiled (:mod:`cdprkit.sim._loop`) and specialised on the controller's
+numba step function; a controller whose ``step`` is a plain Python callable runs on a Python
+loop that calls the same compiled plant, sensor and recording kernels, so it gives the same
+run. Runs advance in chunks so that a caller can stream rows to disk (``on_chunk``) and show
+progress; an interrupt (Ctrl-C) ends the run after the current chunk with reason
+``interrupted`` and keeps every row computed before.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..control.base import build_controller, meas_size, pack_robot
+from ..dynamics import _kernels as DK
+from ..dynamics.integrators import method_code
+from ..dynamics.plants import check_step, initial_state, plant_vector
+from ..errors import SimulationError
+from ..model import Robot, load_robot
+from . import _loop as L
+from .run import Run, column_names
+from .scenario import Scenario, scenario_from_dict
+
+
+@dataclass
+class Prepared:
+    """Everything a run needs, as arrays (one variant)."""
+
+    scenario: Scenario
+    robot: Robot
+    controller: Any
+    dt: float
+    K: int
+    nsub: int
+    method: int
+    x0: np.ndarray
+    cstate0: np.ndarray
+    params: np.ndarray
+    rob_p: np.ndarray
+    rob_c: np.ndarray
+    pc: np.ndarray
+    sc: np.ndarray
+    refs: np.ndarray
+    wext: np.ndarray
+    bounds: np.ndarray
+    seed: int
+    columns: list[str]
+
+    @property
+    def n_out(self) -> int:
+        return self.robot.n_cables + len(self.controller.aux_names)
+
+
+def _perturbed(rob: np.ndarray, robot: Robot, me: Any) -> np.ndarray:
+    out = rob.copy()
+    m = robot.n_cables
+    out[3] *= me.mass_scale
+    out[7:16] *= me.inertia_scale
+    g = out[19:19 + 16 * m].reshape(m, 16)
+    g[:, 0:3] *= me.anchor_scale
+    if me.anchor_std > 0:
+        rng = np.random.default_rng(me.seed)
+        d = rng.normal(0.0, me.anchor_std, size=(m, 3))
+        if robot.motion.is_planar:
+            d[:, 2] = 0.0
+        g[:, 0:3] += d
+    return out
+
+
+def _sensor_vector(sc_cfg: Any, robot: Robot) -> np.ndarray:
+    nz = sc_cfg.noise
+    head = [nz.pose, nz.pose_rate, nz.twist, nz.lengths, nz.speeds, nz.tensions,
+            nz.motor_angles, nz.motor_speeds, float(sc_cfg.quantize_encoders),
+            float(sc_cfg.delay_steps), float(sc_cfg.lengths_from_encoders)]
+    quantum = 2 * np.pi / np.asarray(robot.encoder_ticks, float)
+    return np.concatenate([np.array(head, float), quantum])
+
+
+def _reference(sc: Scenario, robot: Robot, times: np.ndarray) -> np.ndarray:
+    n = robot.n_dof
+    refs = np.zeros((times.shape[0], 3 * n))
+    if sc.trajectory is None:
+        q = np.asarray(sc.initial.pose if sc.initial.pose is not None else robot.home_pose)
+        refs[:, :n] = q
+        return refs
+    from ..trajectory import build_trajectory
+
+    traj = build_trajectory(sc.trajectory, robot)
+    pose, vel, acc = traj.evaluate(times)
+    refs[:, :n], refs[:, n:2 * n], refs[:, 2 * n:] = pose, vel, acc
+    return refs
+
+
+def _wrench(sc: Scenario, n: int, times: np.ndarray) -> np.ndarray:
+    d = sc.disturbance
+    w = np.zeros((times.shape[0], n))
+    if d.wrench is not None:
+        if len(d.wrench) != n:
+            raise SimulationError(f"disturbance.wrench needs {n} values, got {len(d.wrench)}")
+        on = (times >= d.start) & (times < d.stop)
+        w[on] += np.asarray(d.wrench, float)
+    if d.amplitude is not None:
+        if len(d.amplitude) != n:
+            raise SimulationError(f"disturbance.amplitude needs {n} values")
+        w += np.sin(2 * np.pi * d.frequency * times)[:, None] * np.asarray(d.amplitude)
+    return w
+
+
+def prepare(scenario: Scenario | dict[str, Any], robot: Robot | None = None,
+            controller: Any = None) -> Prepared:
+    """Resolve a scenario into arrays (robot, controller, reference, initial state, ...)."""
+    sc = scenario if isinstance(scenario, Scenario) else scenario_from_dict(scenario)
+    robot = robot if robot is not None else load_robot(sc.robot)
+    ctrl = controller if controller is not None else build_controller(sc.controller, robot)
+    n, m = robot.n_dof, robot.n_cables
+    dt = 1.0 / sc.control_rate
+    K = int(round(sc.duration * sc.control_rate)) + 1
+    times = np.arange(K) * dt
+    refs = np.ascontiguousarray(_reference(sc, robot, times))
+    q0 = np.asarray(sc.initial.pose, float) if sc.initial.pose is not None else refs[0, :n]
+    if q0.shape != (n,):
+        raise SimulationError(f"initial.pose needs {n} values ({', '.join(robot.dof_names)})")
+    if sc.initial.twist is not None:
+        nu0 = np.asarray(sc.initial.twist, float)
+        if nu0.shape != (n,):
+            raise SimulationError(f"initial.twist needs {n} values")
+    else:
+        nu0, _ = np.zeros(n), None
+        nud = np.zeros(n)
+        DK.twist_acc_from_pose_into(robot.motion.code, q0, refs[0, n:2 * n].copy(),
+                                    np.zeros(n), nu0, nud)
+    kind = int(ctrl.kind)
+    servo = kind in (DK.CMD_MOTOR_ANGLE, DK.CMD_LENGTH)
+    if servo and sc.plant.model == "rigid":
+        raise SimulationError("motor-angle and length commands need a winch plant "
+                              "(plant.model: rigid_winch or elastic)")
+    rob_p = pack_robot(robot)
+    rob_c = _perturbed(rob_p, robot, sc.model_errors)
+    t0 = None
+    if sc.plant.model == "elastic":
+        from ..control.feedforward import tensions_for_accel, wrench_ws_size
+
+        t0 = np.zeros(m)
+        tensions_for_accel(q0, np.zeros(n), np.zeros(n), rob_p, np.zeros(wrench_ws_size(n, m)),
+                           t0)
+    x0 = initial_state(robot, sc.plant.model, servo, q0, nu0, t0)
+    nsub = check_step(robot, q0, sc.plant, dt)
+    pc = plant_vector(sc.plant.model, kind, sc.actuator)
+    scv = _sensor_vector(sc.sensors, robot)
+    span = robot.upper - robot.lower
+    marg = sc.stop.bounds_margin * span
+    bounds = np.ascontiguousarray(np.stack([robot.lower - marg, robot.upper + marg]))
+    wext = np.ascontiguousarray(_wrench(sc, n, times))
+    # initial controller state from the noise-free measurement at t = 0
+    mt = np.zeros(meas_size(n, m))
+    L.true_signals(x0, np.zeros(m), wext[0], rob_p, pc, np.zeros(DK.plant_ws_size(n, m)),
+                   np.zeros_like(x0), mt)
+    cstate0 = np.ascontiguousarray(ctrl.initial_state(mt, refs[0]), dtype=np.float64)
+    cols = column_names(robot.dof_names, robot.cable_names, tuple(ctrl.aux_names))
+    return Prepared(sc, robot, ctrl, dt, K, nsub, method_code(sc.plant.integrator), x0,
+                    cstate0, np.ascontiguousarray(ctrl.params, dtype=np.float64), rob_p, rob_c,
+                    pc, scv, refs, wext, bounds, sc.sensors.seed, cols)
+
+
+def _is_compiled(step: Any) -> bool:
+    return hasattr(step, "py_func")
+
+
+def _metadata(p: Prepared, status: np.ndarray, rows: int, interrupted: bool) -> dict[str, Any]:
+    from importlib.metadata import PackageNotFoundError, version
+
+    import numba
+
+    try:
+        cdpr_version = version("cdprkit")
+    except PackageNotFoundError:  # pragma: no cover
+        cdpr_version = "unknown"
+
+    reason = L.INTERRUPTED if interrupted else int(status[0])
+    t_end = (rows - 1) * p.dt if rows else 0.0
+    return {
+        "scenario": p.scenario.model_dump(mode="json"),
+        "robot": p.robot.name,
+        "seed": p.seed,
+        "versions": {"cdprkit": cdpr_version, "numpy": np.__version__,
+                     "numba": numba.__version__},
+        "dt": p.dt, "substeps": p.nsub, "controller": type(p.controller).__name__,
+        "command_kind": int(p.controller.kind),
+        "events": {"slack_events": int(status[2]), "slack_cable_steps": int(status[3]),
+                   "above_t_max_steps": int(status[4]), "below_t_min_steps": int(status[5])},
+        "termination": {"reason": L.REASONS[reason], "completed": reason == L.OK,
+                        "time": float(status[1] * p.dt) if reason not in (L.OK,) else t_end,
+                        "steps": rows},
+    }
+
+
+def simulate(scenario: Scenario | dict[str, Any], *, robot: Robot | None = None,
+             controller: Any = None, compiled: bool | None = None,
+             chunk_steps: int = 20000,
+             on_chunk: Callable[[np.ndarray, int], None] | None = None,
+             progress: Callable[[int, int], None] | None = None) -> Run:
+    """Run one closed-loop simulation.
+
+    Parameters
+    ----------
+    scenario : Scenario or dict
+        The validated scenario (or a dict to validate).
+    robot, controller : optional
+        Override the scenario's robot / controller object (any object with the controller
+        interface of ``docs/controllers.md``).
+    compiled : bool, optional
+        Force the compiled loop (needs a numba step) or the Python loop; default: compiled
+        when the controller's step is a numba function.
+    chunk_steps : int
+        Control periods per chunk (rows streamed to ``on_chunk(rows, first_row)``).
+    progress : callable(done, total), optional
+
+    Returns
+    -------
+    Run
+        ``K = round(duration * rate) + 1`` rows at ``t_k = k / rate`` unless the run stopped
+        early (``run.termination``), in which case the rows up to the stop are kept.
+    """
+    p = prepare(scenario, robot, controller)
+    return run_prepared(p, compiled=compiled, chunk_steps=chunk_steps, on_chunk=on_chunk,
+                        progress=progress)
+
+
+def run_prepared(p: Prepared, *, compiled: bool | None = None, chunk_steps: int = 20000,
+                 on_chunk: Callable[[np.ndarray, int], None] | None = None,
+                 progress: Callable[[int, int], None] | None = None) -> Run:
+    ctrl = p.controller
+    step = ctrl.step
+    use_c = _is_compiled(step) if compiled is None else compiled
+    if use_c and not _is_compiled(step):
+        raise SimulationError("compiled=True needs a numba @njit controller step")
+    n, m = p.robot.n_dof, p.robot.n_cables
+    nm = meas_size(n, m)
+    S = p.x0.shape[0]
+    x = p.x0.copy()
+    cst = p.cstate0.copy()
+    cmd_prev = np.zeros(p.n_out)
+    out = np.zeros(p.n_out)
+    mt = np.zeros(nm)
+    meas = np.zeros(nm)
+    mbuf = np.zeros((int(p.sc[9]) + 1, nm))
+    rng = np.array([np.uint64(p.seed) * np.uint64(0x9E3779B97F4A7C15) + np.uint64(1)],
+                   dtype=np.uint64)
+    cws = np.zeros(max(int(ctrl.workspace_size), 1))
+    pws = np.zeros(DK.plant_ws_size(n, m))
+    iws = np.zeros(DK.integrator_ws_size(S))
+    status = np.zeros(L.STATUS_SIZE + m)
+    ncol = len(p.columns)
+    parts: list[np.ndarray] = []
+    k0 = 0
+    interrupted = False
+    code = L.OK
+    while k0 < p.K and code == L.OK:
+        k1 = min(p.K, k0 + chunk_steps)
+        rec = np.full((k1 - k0, ncol), np.nan)
+        status[7] = 0
+        try:
+            if use_c:
+                code = L.run_steps(step, k0, k1, p.dt, p.nsub, p.method, 1, x, cst, p.params,
+                                   p.rob_p, p.rob_c, p.pc, p.sc, p.refs, p.wext, cmd_prev, out,
+                                   mt, meas, mbuf, rng, cws, pws, iws, p.bounds, rec, status)
+            else:
+                code = _python_steps(step, k0, k1, p, x, cst, cmd_prev, out, mt, meas, mbuf,
+                                     rng, cws, pws, iws, rec, status)
+        except KeyboardInterrupt:
+            interrupted = True
+            code = L.INTERRUPTED
+        rows = rec[:int(status[7])]
+        if rows.shape[0]:
+            parts.append(rows)
+            if on_chunk is not None:
+                on_chunk(rows, k0)
+        if progress is not None:
+            progress(k0 + rows.shape[0], p.K)
+        k0 = k1
+    data = np.concatenate(parts) if parts else np.zeros((0, ncol))
+    return Run(p.columns, data, _metadata(p, status, data.shape[0], interrupted))
+
+
+def _python_steps(step: Callable[..., None], k0: int, k1: int, p: Prepared, x: np.ndarray,
+                  cst: np.ndarray, cmd_prev: np.ndarray, out: np.ndarray, mt: np.ndarray,
+                  meas: np.ndarray, mbuf: np.ndarray, rng: np.ndarray, cws: np.ndarray,
+                  pws: np.ndarray, iws: np.ndarray, rec: np.ndarray,
+                  status: np.ndarray) -> int:
+    """The Python twin of :func:`cdprkit.sim._loop.run_steps` (same kernels, Python step)."""
+    for k in range(k0, k1):
+        code = L.pre_step(k, x, cmd_prev, p.wext[k], p.rob_p, p.rob_c, p.pc, p.sc, pws, iws,
+                          mt, rng, mbuf, meas, p.bounds, status)
+        if code != L.OK:
+            return code
+        t = k * p.dt
+        step(t, p.dt, meas, p.refs[k], p.params, cst, p.rob_c, cws, out)
+        code = L.post_step(k, k - k0, t, p.dt, p.nsub, p.method, x, out, cmd_prev, p.refs[k],
+                           p.wext[k], p.rob_p, p.pc, pws, iws, rec, status, True)
+        if code != L.OK:
+            return code
+    return L.OK
+
+
+def simulate_batch(variants: Sequence[Scenario | dict[str, Any] | Prepared], *,
+                   robot: Robot | None = None, controllers: Sequence[Any] | None = None,
+                   record_every: int = 1) -> list[Run]:
+    """Run ``N`` variants of one scenario in parallel over cores; ``result[i]`` equals
+    ``simulate(variants[i])`` (rows every ``record_every`` periods).
+
+    Variants may differ in gains, plant parameters, noise seeds, initial states and
+    disturbances; the robot sizes, controller class, rate, duration, plant model and
+    substeps must be equal. Runs that stop early keep their rows up to the stop.
+    """
+    preps = [v if isinstance(v, Prepared) else
+             prepare(v, robot, None if controllers is None else controllers[i])
+             for i, v in enumerate(variants)]
+    if not preps:
+        return []
+    p0 = preps[0]
+    step = p0.controller.step
+    if not _is_compiled(step):
+        raise SimulationError("simulate_batch needs controllers with a numba @njit step")
+    for q in preps[1:]:
+        same = (q.controller.step is step and q.K == p0.K and q.dt == p0.dt
+                and q.nsub == p0.nsub and q.method == p0.method and q.x0.shape == p0.x0.shape
+                and q.params.shape == p0.params.shape and q.rob_p.shape == p0.rob_p.shape
+                and q.cstate0.shape == p0.cstate0.shape and np.array_equal(q.pc, p0.pc)
+                and np.array_equal(q.refs, p0.refs) and np.array_equal(q.bounds, p0.bounds)
+                and q.sc.shape == p0.sc.shape and q.n_out == p0.n_out)
+        if not same:
+            raise SimulationError("batch variants must share the controller class, sizes, "
+                                  "rate, duration, plant model, reference and substeps")
+    N = len(preps)
+    m = p0.robot.n_cables
+    stack = lambda name: np.ascontiguousarray(np.stack([getattr(q, name) for q in preps]))  # noqa: E731
+    SC = stack("sc")
+    D = SC[:, 9]
+    if np.any(D != D[0]):
+        raise SimulationError("batch variants must share sensors.delay_steps")
+    rows = math.ceil(p0.K / record_every)
+    REC = np.full((N, rows, len(p0.columns)), np.nan)
+    STATUS = np.zeros((N, L.STATUS_SIZE + m))
+    RNG = np.array([np.uint64(q.seed) * np.uint64(0x9E3779B97F4A7C15) + np.uint64(1)
+                    for q in preps], dtype=np.uint64)
+    X = stack("x0")
+    L.run_batch(step, p0.K, p0.dt, p0.nsub, p0.method, record_every, X, stack("cstate0"),
+                stack("params"), stack("rob_p"), stack("rob_c"), p0.pc, SC, p0.refs,
+                stack("wext"), RNG, p0.bounds, meas_size(p0.robot.n_dof, m), p0.n_out,
+                max(int(p0.controller.workspace_size), 1), DK.plant_ws_size(p0.robot.n_dof, m),
+                REC, STATUS)
+    out = []
+    for j, q in enumerate(preps):
+        nr = int(STATUS[j, 7])
+        out.append(Run(q.columns, REC[j, :nr].copy(), _metadata(q, STATUS[j], nr, False)))
+    return out
