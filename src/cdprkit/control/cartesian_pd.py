@@ -3,7 +3,7 @@
 ``a = q_dd_ref + Kd (q_d_ref - q_d) + Kp (q_ref - q)`` (pose coordinates, per axis), then the
 cable wrench ``f = M(q) nu_dot(a) + h(q, nu)`` of the controller's model is distributed with the
 improved closed form (``t_min <= t <= t_max``). Command kind: cable tensions. With
-``feedforward: false`` the model terms are dropped except gravity: ``f = M(q) a_fb - w_g``.
+``feedforward: false`` the reference acceleration term ``q_dd_ref`` is dropped.
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ class CartesianPDConfig(ControllerConfig):
 
 
 @njit(cache=True)
-def cartesian_pd_step(t, dt, meas, ref, params, state, rob, ws, out):  # noqa: ANN001, ANN201
+def cartesian_pd_step(t, dt, meas, ref, params, state, rob, ws, out):
     """PD on the pose error + inverse dynamics + ICF; aux ``[icf_status, |e|]``."""
     n = int(rob[1])
     m = int(rob[2])

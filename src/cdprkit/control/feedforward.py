@@ -84,7 +84,7 @@ def tensions_for_accel(q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, rob: np.n
 
 
 @njit(cache=True)
-def feedforward_step(t, dt, meas, ref, params, state, rob, ws, out):  # noqa: ANN001, ANN201
+def feedforward_step(t, dt, meas, ref, params, state, rob, ws, out):
     """Tensions from the reference's inverse dynamics; aux: ``[icf_status]``."""
     n = int(rob[1])
     m = int(rob[2])

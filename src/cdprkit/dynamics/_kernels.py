@@ -69,7 +69,7 @@ def plant_ws_size(n: int, m: int) -> int:
 
 
 @njit(cache=True, inline="always")
-def _views(ws: np.ndarray, n: int, m: int):  # noqa: ANN202
+def _views(ws: np.ndarray, n: int, m: int):
     o = 0
     L = ws[o:o + m]
     o += m
@@ -114,7 +114,7 @@ def _views(ws: np.ndarray, n: int, m: int):  # noqa: ANN202
 # --------------------------------------------------------------------------- platform
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def platform_mass_into(motion: int, R: np.ndarray, mass: float, com: np.ndarray,
                        inertia: np.ndarray, M: np.ndarray) -> None:
     """Platform mass matrix ``M`` (n, n) in twist coordinates of the frame origin.
@@ -177,7 +177,7 @@ def platform_mass_into(motion: int, R: np.ndarray, mass: float, com: np.ndarray,
             M[b_, 3 + a] = M[3 + a, b_]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def platform_bias_into(motion: int, R: np.ndarray, mass: float, com: np.ndarray,
                        inertia: np.ndarray, gravity: np.ndarray, nu: np.ndarray,
                        h: np.ndarray) -> None:
@@ -251,7 +251,7 @@ def pose_rate_from_twist(motion: int, q: np.ndarray, nu: np.ndarray, qd: np.ndar
         qd[3] = wz + sb * gd
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def twist_acc_from_pose_into(motion: int, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray,
                              nu: np.ndarray, nud: np.ndarray) -> None:
     """Twist ``nu = G q_dot`` and its derivative ``nu_dot = G q_ddot + G_dot q_dot``."""
@@ -277,7 +277,7 @@ def twist_acc_from_pose_into(motion: int, q: np.ndarray, qd: np.ndarray, qdd: np
 # --------------------------------------------------------------------------- cables
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def cable_state_into(motion: int, q: np.ndarray, nu: np.ndarray, geom: np.ndarray,
                      ws: np.ndarray, with_lvp: bool) -> None:
     """IK plus cable speeds ``l_dot = -W^T nu`` and (optionally) the velocity-product part
@@ -292,7 +292,8 @@ def cable_state_into(motion: int, q: np.ndarray, nu: np.ndarray, geom: np.ndarra
     """
     n = q.shape[0]
     m = geom.shape[0]
-    L, ld, t, tau, slack, lvp, U, W, A, b, acc, qd, h, p, R, bw, sc, q2, ntmp = _views(ws, n, m)
+    (L, ld, _t, _tau, _slack, lvp, U, W, _A, _b, _acc, qd, _h, p, R, bw, sc, q2,
+     _ntmp) = _views(ws, n, m)
     ik_into(motion, q, geom, L, U, W, p, R, bw)
     for i in range(m):
         s = 0.0
@@ -379,7 +380,7 @@ def _servo_torque(pc: np.ndarray, sp: float, ang: float, spd: float, z: float) -
     return -u
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _rhs(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
              pc: np.ndarray, xdot: np.ndarray, ws: np.ndarray) -> None:
     """Time derivative ``xdot`` of the plant state under command ``cmd`` (m,) (held).
@@ -439,7 +440,8 @@ def _rhs(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
     cd = rob[o + 8 * m:o + 9 * m]
     q = x[0:n]
     nu = x[n:2 * n]
-    L, ld, t, tau, slack, lvp, U, W, A, b, acc, qd, h, p, R, bw, sc, q2, ntmp = _views(ws, n, m)
+    (L, ld, t, tau, slack, lvp, _U, W, A, b, acc, _qd, h, _p, R, _bw, _sc, _q2,
+     _ntmp) = _views(ws, n, m)
     cable_state_into(motion, q, nu, geom, ws, plant == RIGID_WINCH)
     so = 2 * n + (2 * m if plant == ELASTIC else 0)
     # motor torques

@@ -120,7 +120,7 @@ def prepare(scenario: Scenario | dict[str, Any], robot: Robot | None = None,
     ctrl = controller if controller is not None else build_controller(sc.controller, robot)
     n, m = robot.n_dof, robot.n_cables
     dt = 1.0 / sc.control_rate
-    K = int(round(sc.duration * sc.control_rate)) + 1
+    K = round(sc.duration * sc.control_rate) + 1
     times = np.arange(K) * dt
     refs = np.ascontiguousarray(_reference(sc, robot, times))
     q0 = np.asarray(sc.initial.pose, float) if sc.initial.pose is not None else refs[0, :n]
@@ -166,6 +166,11 @@ def prepare(scenario: Scenario | dict[str, Any], robot: Robot | None = None,
     return Prepared(sc, robot, ctrl, dt, K, nsub, method_code(sc.plant.integrator), x0,
                     cstate0, np.ascontiguousarray(ctrl.params, dtype=np.float64), rob_p, rob_c,
                     pc, scv, refs, wext, bounds, sc.sensors.seed, cols)
+
+
+def _seed_word(seed: int) -> int:
+    """Initial SplitMix64 state of a noise seed."""
+    return (int(seed) * 0x9E3779B97F4A7C15 + 1) % (1 << 64)
 
 
 def _is_compiled(step: Any) -> bool:
@@ -250,8 +255,7 @@ def run_prepared(p: Prepared, *, compiled: bool | None = None, chunk_steps: int 
     mt = np.zeros(nm)
     meas = np.zeros(nm)
     mbuf = np.zeros((int(p.sc[9]) + 1, nm))
-    rng = np.array([np.uint64(p.seed) * np.uint64(0x9E3779B97F4A7C15) + np.uint64(1)],
-                   dtype=np.uint64)
+    rng = np.array([_seed_word(p.seed)], dtype=np.uint64)
     cws = np.zeros(max(int(ctrl.workspace_size), 1))
     pws = np.zeros(DK.plant_ws_size(n, m))
     iws = np.zeros(DK.integrator_ws_size(S))
@@ -347,8 +351,7 @@ def simulate_batch(variants: Sequence[Scenario | dict[str, Any] | Prepared], *,
     rows = math.ceil(p0.K / record_every)
     REC = np.full((N, rows, len(p0.columns)), np.nan)
     STATUS = np.zeros((N, L.STATUS_SIZE + m))
-    RNG = np.array([np.uint64(q.seed) * np.uint64(0x9E3779B97F4A7C15) + np.uint64(1)
-                    for q in preps], dtype=np.uint64)
+    RNG = np.array([_seed_word(q.seed) for q in preps], dtype=np.uint64)
     X = stack("x0")
     L.run_batch(step, p0.K, p0.dt, p0.nsub, p0.method, record_every, X, stack("cstate0"),
                 stack("params"), stack("rob_p"), stack("rob_c"), p0.pc, SC, p0.refs,

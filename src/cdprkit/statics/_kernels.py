@@ -721,7 +721,7 @@ def closure_margin_into(W: np.ndarray, ws: np.ndarray, idx: np.ndarray,
     if m < n + 1:
         return -np.inf
     d = m - n
-    A, rhs, y, P, Pi, Nb, c, e, wc, M = _margin_scratch(ws, n, m)
+    A, rhs, y, P, Pi, Nb, c, _e, _wc, M = _margin_scratch(ws, n, m)
     if not _pinv_null(W, A, rhs, y, P, Pi, Nb):
         return -np.inf
     k = d + 1

@@ -379,6 +379,11 @@ def plot_workspace(result: WorkspaceResult, path: str | os.PathLike[str],
         sel = np.nonzero(result.mask)[0]
         if sel.size > 20000:
             sel = sel[:: math.ceil(sel.size / 20000)]
+        if P.shape[0] == 0 and result.axes is not None and sel.size:  # large grid: rebuild
+            idx = np.unravel_index(sel, result.shape)
+            P = np.zeros((result.mask.size, len(result.axes)))
+            for k, a in enumerate(result.axes):
+                P[sel, k] = a[idx[k]]
         if P.shape[0] and sel.size:
             z = P[sel, 2] if P.shape[1] > 2 and not result.planar else np.zeros(sel.size)
             sc = ax.scatter(P[sel, 0], P[sel, 1], z, c=result.margin[sel], s=3,

@@ -1,0 +1,374 @@
+"""Shared parts of the paper studies: result type, run helpers, metrics, atomic output.
+
+A study is a function ``run(quick) -> StudyResult``: it builds scenarios, simulates them with
+:func:`cdprkit.sim.simulate` / :func:`cdprkit.sim.simulate_batch`, reduces each run to a row
+of numbers (SI units) and draws figures. :func:`write_study` then writes everything into one
+directory atomically (a temporary sibling directory renamed into place):
+
+``report.html`` (table, comparison text and figures embedded), ``table.csv``,
+``table.json`` (``{"rows": [...]}``), ``study.json`` (rows, the paper's numbers, settings,
+text), ``comparison.md`` (the text) and one PNG per figure.
+"""
+
+from __future__ import annotations
+
+import base64
+import csv
+import html
+import io
+import json
+import math
+import os
+import shutil
+import tempfile
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ...errors import SimulationError
+
+# ----------------------------------------------------------------------------- result types
+
+
+@dataclass
+class Figure:
+    """One PNG figure of a study: file stem, caption, encoded image."""
+
+    name: str
+    caption: str
+    png: bytes
+
+
+@dataclass
+class StudyResult:
+    """Everything a study produces (SI units in ``rows``).
+
+    Attributes
+    ----------
+    study, title, seed : identifiers (registry name, page title, seed file number).
+    quick : whether the reduced (CI) version ran.
+    columns : row keys in table order.
+    rows : one dict per (trajectory, controller) or per controller; finite floats.
+    paper : the paper's reported numbers (list of dicts, units stated in each).
+    text : paragraphs (Markdown-ish plain text) comparing our numbers with the paper's.
+    settings : scenario settings, gains, tuning details (JSON-able).
+    figures : the PNG figures.
+    elapsed : wall time of the study (s).
+    """
+
+    study: str
+    title: str
+    seed: str
+    quick: bool
+    columns: list[str]
+    rows: list[dict[str, Any]]
+    paper: list[dict[str, Any]] = field(default_factory=list)
+    text: list[str] = field(default_factory=list)
+    settings: dict[str, Any] = field(default_factory=dict)
+    figures: list[Figure] = field(default_factory=list)
+    elapsed: float = 0.0
+
+    def summary(self) -> dict[str, Any]:
+        """JSON-able summary: study, quick, rows, paper, text, settings, figures, elapsed."""
+        return {"study": self.study, "title": self.title, "seed": self.seed,
+                "quick": self.quick, "rows": self.rows, "paper": self.paper,
+                "text": self.text, "settings": self.settings,
+                "figures": [f"{f.name}.png" for f in self.figures],
+                "elapsed_s": self.elapsed}
+
+
+@dataclass(frozen=True)
+class Study:
+    """A registered study: ``run(quick)`` reproduces one paper's experiment."""
+
+    name: str
+    title: str
+    seed: str
+    description: str
+    run: Callable[[bool], StudyResult]
+
+
+# ----------------------------------------------------------------------------- simulation
+
+
+def simulate_checked(scenario: dict[str, Any]) -> Any:
+    """Simulate one scenario; a run that stopped early or produced non-finite values raises.
+
+    Raises
+    ------
+    SimulationError
+        Naming the scenario, the stop reason and the time, so that no NaN reaches a report.
+    """
+    from ...sim import simulate
+
+    run = simulate(scenario)
+    check_run(run, scenario.get("name", "scenario"))
+    return run
+
+
+def check_run(run: Any, name: str) -> None:
+    """Raise :class:`SimulationError` if ``run`` did not complete or holds non-finite values."""
+    term = run.termination
+    if not term.get("completed", False):
+        raise SimulationError(f"study run {name!r} stopped at t = {term.get('time', 0):.4g} s: "
+                              f"{term.get('reason', 'unknown reason')}")
+    if not np.all(np.isfinite(run.data)):
+        bad = int(np.argmax(~np.all(np.isfinite(run.data), axis=1)))
+        raise SimulationError(f"study run {name!r} has non-finite values at t = "
+                              f"{run.data[bad, 0]:.4g} s")
+
+
+def position_axes(robot: Any) -> list[str]:
+    """The position DOF names of a robot (``x, y`` or ``x, y, z``)."""
+    return list(robot.dof_names[:robot.motion.n_position])
+
+
+# ----------------------------------------------------------------------------- metrics
+
+
+def grid_indices(t: np.ndarray, step: float, t_end: float | None = None) -> np.ndarray:
+    """Indices of the samples of ``t`` nearest to ``0, step, 2 step, ... <= t_end``."""
+    t_end = float(t[-1]) if t_end is None else min(float(t_end), float(t[-1]))
+    grid = np.arange(0.0, t_end + 1e-9, step)
+    return np.unique(np.clip(np.searchsorted(t, grid - 1e-9), 0, len(t) - 1))
+
+
+def tracking_row(run: Any, axes: Sequence[str], idx: np.ndarray | None = None) -> dict[str, Any]:
+    """Tracking error of ``run`` on ``axes`` (optionally on the samples ``idx``).
+
+    Returns ``mse`` (m^2, time average of ``|e|^2``), ``rmse`` (m), ``max_error`` (m, max of
+    ``|e|``) and per axis ``rms_<a>`` and ``max_<a>`` (m), with ``e = actual - reference``.
+    """
+    from ..metrics import tracking_metrics
+
+    t = run.t
+    ref = np.stack([run[f"{a}_ref"] for a in axes], axis=1)
+    act = np.stack([run[a] for a in axes], axis=1)
+    if idx is not None:
+        t, ref, act = t[idx], ref[idx], act[idx]
+    m = tracking_metrics(t, ref, act, list(axes))
+    out: dict[str, Any] = {"mse": m["overall"]["MSE"], "rmse": m["overall"]["RMSE"],
+                           "max_error": m["overall"]["max_abs"]}
+    for a in axes:
+        out[f"rms_{a}"] = m["RMSE"][a]
+        out[f"max_{a}"] = m["max_abs"][a]
+    return out
+
+
+def tensions(run: Any, robot: Any) -> np.ndarray:
+    """Measured (plant) cable tensions (K, m) in N."""
+    return np.stack([run[f"tension_{c}"] for c in robot.cable_names], axis=1)
+
+
+def slack_events(run: Any, robot: Any) -> dict[str, Any]:
+    """Slack-cable events from the ``slack_<c>`` flags of a run.
+
+    An event is a maximal interval during which one cable is slack (flag 1); its duration is
+    the number of slack samples times the control period. Returns ``slack_events`` (count over
+    all cables), ``slack_time`` (s, summed over cables), ``slack_max_duration`` (s) and
+    ``slack_per_cable`` {cable: count}.
+    """
+    t = run.t
+    dt = float(t[1] - t[0]) if len(t) > 1 else 0.0
+    count = 0
+    durations: list[float] = []
+    per: dict[str, int] = {}
+    for c in robot.cable_names:
+        s = run[f"slack_{c}"] > 0.5
+        edges = np.diff(np.concatenate([[0], s.astype(int), [0]]))
+        starts, stops = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
+        per[c] = len(starts)
+        count += len(starts)
+        durations += [(b - a) * dt for a, b in zip(starts, stops, strict=True)]
+    return {"slack_events": count, "slack_time": float(np.sum(durations)) if durations else 0.0,
+            "slack_max_duration": float(max(durations)) if durations else 0.0,
+            "slack_per_cable": per}
+
+
+def jerk_rms(run: Any, axes: Sequence[str], rate: float = 100.0) -> float:
+    """RMS jerk (m/s^3) of the platform's position.
+
+    The recorded velocity ``v_<a>`` is sampled at ``rate`` Hz (the rate of a motion-capture
+    system, which also keeps the numerical differentiation from amplifying integration
+    round-off) and differentiated twice by central differences; the RMS is over time of the
+    Euclidean norm of the jerk vector.
+    """
+    t = run.t
+    step = max(1, round(float(1.0 / (rate * (t[1] - t[0])))))
+    ts = t[::step]
+    if len(ts) < 5:
+        return 0.0
+    v = np.stack([run[f"v_{a}"][::step] for a in axes], axis=1)
+    h = float(ts[1] - ts[0])
+    j = (v[2:] - 2 * v[1:-1] + v[:-2]) / h**2
+    return float(np.sqrt(np.mean(np.sum(j**2, axis=1))))
+
+
+def finite_rows(rows: list[dict[str, Any]], study: str) -> None:
+    """Raise :class:`SimulationError` if any number in ``rows`` is not finite."""
+    for r in rows:
+        for k, v in r.items():
+            if isinstance(v, float) and not math.isfinite(v):
+                raise SimulationError(f"study {study}: {k} = {v} in row {r}")
+
+
+# ----------------------------------------------------------------------------- figures
+
+
+def png(fig: Any) -> bytes:
+    """Encode and close a matplotlib figure."""
+    import matplotlib.pyplot as plt
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=100, bbox_inches="tight")
+    plt.close(fig)
+    return buf.getvalue()
+
+
+def pyplot() -> Any:
+    """``matplotlib.pyplot`` on the Agg backend."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+# ----------------------------------------------------------------------------- output
+
+
+def jsonable(obj: Any) -> Any:
+    """NumPy scalars/arrays to Python numbers and lists (non-finite floats become null)."""
+    if isinstance(obj, dict):
+        return {str(k): jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return jsonable(obj.tolist())
+    if isinstance(obj, bool | np.bool_):
+        return bool(obj)
+    if isinstance(obj, int | np.integer):
+        return int(obj)
+    if isinstance(obj, float | np.floating):
+        f = float(obj)
+        return f if math.isfinite(f) else None
+    return obj
+
+
+def _fmt(v: Any) -> str:
+    if isinstance(v, bool):
+        return str(v).lower()
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    return html.escape(str(v))
+
+
+def _html_table(columns: Sequence[str], rows: Sequence[dict[str, Any]]) -> str:
+    head = "".join(f"<th>{html.escape(c)}</th>" for c in columns)
+    body = "".join("<tr>" + "".join(f"<td>{_fmt(r.get(c, ''))}</td>" for c in columns) + "</tr>"
+                   for r in rows)
+    return f"<table><tr>{head}</tr>{body}</table>"
+
+
+def _paragraphs(text: Sequence[str]) -> str:
+    out = []
+    for p in text:
+        if p.startswith("### "):
+            out.append(f"<h3>{html.escape(p[4:])}</h3>")
+        elif p.startswith("- "):
+            items = "".join(f"<li>{html.escape(x[2:])}</li>" for x in p.split("\n"))
+            out.append(f"<ul>{items}</ul>")
+        else:
+            out.append(f"<p>{html.escape(p)}</p>")
+    return "\n".join(out)
+
+
+def render_html(res: StudyResult) -> str:
+    """The self-contained report page (figures embedded as base64 PNG)."""
+    paper_cols: list[str] = []
+    for r in res.paper:
+        paper_cols += [k for k in r if k not in paper_cols]
+    figs = "".join(
+        f"<figure><img alt='{html.escape(f.name)}' src='data:image/png;base64,"
+        f"{base64.b64encode(f.png).decode()}'><figcaption>{html.escape(f.caption)}"
+        "</figcaption></figure>" for f in res.figures)
+    settings = html.escape(json.dumps(res.settings, indent=1))
+    mode = "quick (reduced, for CI)" if res.quick else "full"
+    return f"""<!DOCTYPE html>
+<html><head><meta charset="utf-8"><title>{html.escape(res.title)}</title>
+<style>body{{font-family:sans-serif;max-width:1100px;margin:auto;line-height:1.4}}
+table{{border-collapse:collapse;margin:1em 0}}td,th{{border:1px solid #ccc;padding:3px 8px;
+text-align:right}}img{{max-width:100%}}pre{{background:#f5f5f5;padding:8px;overflow:auto;
+font-size:80%}}</style></head>
+<body><h1>{html.escape(res.title)}</h1>
+<p>cdprkit study <code>{html.escape(res.study)}</code> (seed {html.escape(res.seed)}),
+{mode} version, {res.elapsed:.1f} s. All numbers in SI units (m, m&sup2;, N, s) unless a
+column says otherwise.</p>
+<h2>Our results</h2>{_html_table(res.columns, res.rows)}
+<h2>The paper's numbers</h2>{_html_table(paper_cols, res.paper) if res.paper else ''}
+<h2>Comparison</h2>{_paragraphs(res.text)}
+<h2>Figures</h2>{figs}
+<h2>Settings</h2><pre>{settings}</pre>
+</body></html>
+"""
+
+
+def _csv(columns: Sequence[str], rows: Sequence[dict[str, Any]]) -> bytes:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(columns)
+    for r in rows:
+        w.writerow([repr(v) if isinstance(v, float) else v for v in (r.get(c, "")
+                                                                       for c in columns)])
+    return buf.getvalue().encode()
+
+
+def _markdown(res: StudyResult) -> bytes:
+    lines = [f"# {res.title}", ""]
+    lines += ["| " + " | ".join(res.columns) + " |", "|" + "---|" * len(res.columns)]
+    for r in res.rows:
+        lines.append("| " + " | ".join(_fmt(r.get(c, "")) for c in res.columns) + " |")
+    lines.append("")
+    for p in res.text:
+        lines += [p, ""]
+    return "\n".join(lines).encode()
+
+
+def write_study(res: StudyResult, out_dir: str | Path) -> dict[str, Any]:
+    """Write the study's files into ``out_dir`` atomically; returns the paths written.
+
+    Everything goes into a temporary sibling directory first, which then replaces
+    ``out_dir`` (an existing ``out_dir`` is moved aside and removed only after the rename),
+    so a reader never sees a half-written study.
+    """
+    out = Path(out_dir).resolve()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.", suffix=".tmp"))
+    try:
+        files = {"report.html": render_html(res).encode(),
+                 "table.csv": _csv(res.columns, res.rows),
+                 "table.json": json.dumps(jsonable({"rows": res.rows}), indent=1).encode(),
+                 "study.json": json.dumps(jsonable(res.summary()), indent=1).encode(),
+                 "comparison.md": _markdown(res)}
+        for f in res.figures:
+            files[f"{f.name}.png"] = f.png
+        for name, data in files.items():
+            (tmp / name).write_bytes(data)
+        os.chmod(tmp, 0o755)
+        old = None
+        if out.exists():
+            old = out.parent / f".{out.name}.old-{os.getpid()}-{time.monotonic_ns()}"
+            os.replace(out, old)
+        os.replace(tmp, out)
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return {"dir": out, "report": out / "report.html", "table": out / "table.json",
+            "csv": out / "table.csv", "figures": [out / f"{f.name}.png" for f in res.figures]}

@@ -1,0 +1,152 @@
+"""Cartesian PID with tension distribution (the PID baseline of seeds 000 and 004).
+
+Per axis (pose coordinates), ``e = q_ref - q``, integrator ``z = int e dt``::
+
+    a = ff q_dd_ref + Kp e + Ki z + Kd (q_d_ref - q_d)                       (1)
+
+then the cable commands that make the controller's model accelerate by ``a``
+(:func:`cdprkit.control.computed_torque.accel_tensions`): with ``feedforward: true`` the
+full inverse dynamics ``f = M(q) nu_dot(a) + h(q, nu)``, otherwise ``f = M(q) a - w_g``
+(mass scaling and gravity only, the classical "PID + gravity compensation"); the wrench is
+distributed with the improved closed form (``t_min <= t <= t_max``); ``winch: true`` adds the
+drum inertia/damping per cable (seed 000 eqs. 11-14). Gains are accelerations per unit error
+(``Kp`` 1/s^2, ``Ki`` 1/s^3, ``Kd`` 1/s), so they carry over between robots of different mass.
+
+Anti-windup: ``clamping`` (conditional integration: the integrator is frozen in a step whose
+tension distribution is infeasible, i.e. the actuators saturate, and ``|Ki z|`` is limited to
+``i_limit`` m/s^2 per axis) or ``back_calculation`` (``z += dt (e + (a_sat - a) / (Ki Tt))``
+with the tracking time ``Tt``; ``a_sat`` is ``a`` clipped to ``+-a_limit`` and the same
+``i_limit`` clamp applies). ``a_limit`` bounds the commanded acceleration per axis in both
+modes (Astrom & Hagglund, *Advanced PID Control*, 2006, sec. 3.5). Command kind: TENSION.
+
+State: ``z`` (n,), integrated with forward Euler, ``z_k = z_{k-1} + dt e_k``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+import numpy as np
+from numba import njit
+from pydantic import Field
+
+from .base import CommandKind, Controller, ControllerConfig, register_controller
+from .computed_torque import accel_tensions, accel_ws_size, nonneg_gain
+
+
+class CartesianPIDConfig(ControllerConfig):
+    """``controller: {type: cartesian_pid, kp: 400, ki: 1000, kd: 40}``.
+
+    kp (1/s^2), ki (1/s^3), kd (1/s): one value or one per DOF.
+    feedforward : reference acceleration + velocity products in the model (default true).
+    winch : drum dynamics in the model (false for the ``rigid`` plant).
+    anti_windup : ``clamping`` or ``back_calculation``.
+    i_limit : bound of ``|Ki z|`` per axis (m/s^2, rad/s^2); default unlimited.
+    a_limit : bound of the commanded acceleration per axis; default unlimited.
+    tracking_time : ``Tt`` of back-calculation (s); default ``sqrt(Ti Td)`` with
+        ``Ti = Kp/Ki``, ``Td = Kd/Kp`` (or ``Ti`` when ``Kd = 0``).
+    """
+
+    type: Literal["cartesian_pid"] = "cartesian_pid"
+    kp: float | list[float] = 400.0
+    ki: float | list[float] = 1000.0
+    kd: float | list[float] = 40.0
+    feedforward: bool = True
+    winch: bool = True
+    anti_windup: Literal["clamping", "back_calculation"] = "clamping"
+    i_limit: float | list[float] | None = None
+    a_limit: float | list[float] | None = None
+    tracking_time: float | None = Field(None, gt=0)
+
+
+@njit(cache=True)
+def cartesian_pid_step(t, dt, meas, ref, params, state, rob, ws, out):  # noqa: ANN001, ANN201
+    """Eq. (1) + model + ICF with anti-windup; aux ``[icf_status, |e|, |Ki z|_max]``.
+
+    ``params = [kp | ki | kd | i_limit | a_limit | tt (n each) | ff | winch | mode]``.
+    """
+    n = int(rob[1])
+    m = int(rob[2])
+    a = ws[0:n]
+    z_old = ws[n:2 * n]
+    ff = params[6 * n]
+    back = params[6 * n + 2] > 0.5
+    e2 = 0.0
+    imax = 0.0
+    for k in range(n):
+        kp = params[k]
+        ki = params[n + k]
+        kd = params[2 * n + k]
+        ilim = params[3 * n + k]
+        alim = params[4 * n + k]
+        e = ref[k] - meas[k]
+        ed = ref[n + k] - meas[n + k]
+        e2 += e * e
+        z_old[k] = state[k]
+        z = state[k] + dt * e
+        if ki > 0.0:
+            zl = ilim / ki
+            z = min(max(z, -zl), zl)
+        ak = ff * ref[2 * n + k] + kp * e + ki * z + kd * ed
+        asat = min(max(ak, -alim), alim)
+        if back and ki > 0.0:
+            z = state[k] + dt * (e + (asat - ak) / (ki * params[5 * n + k]))
+            zl = ilim / ki
+            z = min(max(z, -zl), zl)
+        state[k] = z
+        a[k] = asat
+        imax = max(imax, abs(ki * z))
+    st = accel_tensions(meas[0:n], meas[n:2 * n], a, rob, ws[2 * n:], out[0:m], ff > 0.5,
+                        params[6 * n + 1] > 0.5)
+    if st != 0 and not back:
+        for k in range(n):  # conditional integration: saturated actuators freeze z
+            state[k] = z_old[k]
+    out[m] = st
+    out[m + 1] = np.sqrt(e2)
+    out[m + 2] = imax
+
+
+def limit_vector(value: float | list[float] | None, size: int, name: str) -> np.ndarray:
+    """A limit (``None`` = unlimited -> +inf) as (size,), refusing values <= 0."""
+    from ..errors import ConfigError
+
+    if value is None:
+        return np.full(size, np.inf)
+    v = nonneg_gain(value, size, name)
+    if np.any(v <= 0):
+        raise ConfigError(f"controller {name!r}: values must be > 0, got {v.tolist()}")
+    return v
+
+
+@register_controller
+class CartesianPID(Controller):
+    """Cartesian PID + model + tension distribution, with anti-windup (tensions)."""
+
+    config_cls = CartesianPIDConfig
+    kind = CommandKind.TENSION
+    step = staticmethod(cartesian_pid_step)
+
+    def build_params(self) -> np.ndarray:
+        n, m = self.robot.n_dof, self.robot.n_cables
+        cfg = self.config
+        kp = nonneg_gain(cfg.kp, n, "kp")
+        ki = nonneg_gain(cfg.ki, n, "ki")
+        kd = nonneg_gain(cfg.kd, n, "kd")
+        if cfg.tracking_time is not None:
+            tt = np.full(n, float(cfg.tracking_time))
+        else:
+            tt = np.empty(n)
+            for j in range(n):
+                ti = kp[j] / ki[j] if ki[j] > 0 else 1.0
+                td = kd[j] / kp[j] if kp[j] > 0 else 0.0
+                tt[j] = math.sqrt(ti * td) if td > 0 else ti
+                if not (tt[j] > 0 and math.isfinite(tt[j])):
+                    tt[j] = 1.0
+        self.n_state = n
+        self.workspace_size = 2 * n + accel_ws_size(n, m)
+        self.aux_names = ("icf_status", "error_norm", "integral_max")
+        return np.concatenate([kp, ki, kd, limit_vector(cfg.i_limit, n, "i_limit"),
+                               limit_vector(cfg.a_limit, n, "a_limit"), tt,
+                               [float(cfg.feedforward), float(cfg.winch),
+                                float(cfg.anti_windup == "back_calculation")]])

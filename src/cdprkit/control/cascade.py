@@ -1,0 +1,240 @@
+"""Cascade control of seed 004 (Khalilpour et al., Fig. 4, eqs. 10-12): outer PD on the pose,
+force distribution with a null-space term, inner PI on the measured cable forces.
+
+Outer loop (workspace PD, eq. 12, plus gravity compensation; pose coordinates)::
+
+    f_d = Kp (x_d - x) + Kv (x_d_dot - x_dot) - w_g(x)  [+ M(x) x_d_ddot with feedforward]
+
+(seed 004 calls Kp, Kv "PI" in one place and "PD" in another; eq. 12 is a PD). ``w_g`` is the
+gravity wrench of the controller's model (the paper omits it; a suspended robot cannot hover
+without it or an integrator).
+
+Force distribution (eq. 11, ``tau_d = J^+ f_d + Q``, Q a null-space term)::
+
+    tau_d = t_p + W^+ (f_d - W t_p) = W^+ f_d + (I - W^+ W) t_p,    W^+ = W^T (W W^T)^-1
+
+with the pretension vector ``t_p`` in the null space (the closed form of Pott et al. 2009,
+:func:`cdprkit.statics._kernels.icf_into`, run with the bounds ``[t_min, 2 t_p - t_min]`` whose
+midpoint is ``t_p``, so that cables are re-solved at ``t_min`` when the plain closed form would
+go below it: the "improved" closed form).
+
+Inner loop (force PI, eq. 10, on the measured tensions ``tau``), as a motor torque (positive
+reels in) with the static feed-forward of the desired tension::
+
+    u = (r / g) [ ff tau_d + Kp_t (tau_d - tau) + Ki_t int (tau_d - tau) dt ]
+
+clipped to ``[u_min, u_max]`` (default ``[0, r t_max / g]``) with conditional integration as
+anti-windup. ``Kp_t`` (dimensionless) must stay below 1 on plants whose measured tension
+follows the previous command algebraically (``rigid_winch``): the discrete inner loop has a
+pole at ``-Kp_t``. Command kind: TORQUE. State: the force integrators (m,).
+
+Defaults are tuned for the library robot ``arascam`` (4.5 kg): Kp = 400 N/m, Kv = 60 N s/m.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+from numba import njit
+
+from ..dynamics._kernels import platform_bias_into, platform_mass_into
+from ..kinematics._kernels import ik_into
+from ..statics._kernels import icf_into, icf_workspace_size
+from .base import CommandKind, Controller, ControllerConfig, register_controller
+from .computed_torque import nonneg_gain
+
+# ----------------------------------------------------------------------------- shared outer loop
+
+
+def outer_ws_size(n: int, m: int) -> int:
+    """Scratch of :func:`outer_pd_tensions`."""
+    return 4 * m + 2 * n * m + 2 * n * n + 6 * n + 24 + icf_workspace_size(n, m)
+
+
+@njit(cache=True, inline="always")
+def outer_pd_tensions(meas: np.ndarray, ref: np.ndarray, kp: np.ndarray, kv: np.ndarray,
+                      ff: bool, tlo: np.ndarray, thi: np.ndarray, rob: np.ndarray,
+                      ws: np.ndarray, td: np.ndarray) -> float:
+    """Outer PD wrench ``f_d`` at the measured pose and its distribution ``tau_d`` (m,).
+
+    Parameters
+    ----------
+    meas, ref : measurement and reference vectors (layouts of ``docs/controllers.md``).
+    kp, kv : (n,) PD gains (N/m or N m/rad; N s/m or N m s/rad).
+    ff : add ``M(x) nu_dot(x_d_ddot)`` (the reference acceleration through the model mass).
+    tlo, thi : (m,) bounds of the distribution (midpoint = the null-space pretension).
+    rob : packed model robot. ws : scratch (:func:`outer_ws_size`). td : (m,) output (N).
+
+    Returns
+    -------
+    float
+        The ICF status (0 feasible, 1 infeasible, 2 rank deficient); ``ws[0:m]`` holds the
+        model cable lengths ``L(x)`` and ``ws[m:m + n*m]`` the structure matrix on return.
+    """
+    motion = int(rob[0])
+    n = int(rob[1])
+    m = int(rob[2])
+    geom = rob[19:19 + 16 * m].reshape((m, 16))
+    j = 0
+    L = ws[j:j + m]
+    j += m
+    W = ws[j:j + n * m].reshape((n, m))
+    j += n * m
+    U = ws[j:j + 3 * m].reshape((m, 3))
+    j += 3 * m
+    M = ws[j:j + n * n].reshape((n, n))
+    j += n * n
+    h = ws[j:j + n]
+    j += n
+    f = ws[j:j + n]
+    j += n
+    z = ws[j:j + n]
+    j += n
+    p = ws[j:j + 3]
+    j += 3
+    R = ws[j:j + 9].reshape((3, 3))
+    j += 9
+    bw = ws[j:j + 3]
+    j += 3
+    iw = ws[j:]
+    q = meas[0:n]
+    ik_into(motion, q, geom, L, U, W, p, R, bw)
+    for a in range(n):
+        z[a] = 0.0
+    platform_bias_into(motion, R, rob[3], rob[4:7], rob[7:16].reshape((3, 3)), rob[16:19], z, h)
+    for a in range(n):
+        f[a] = kp[a] * (ref[a] - q[a]) + kv[a] * (ref[n + a] - meas[n + a]) + h[a]
+    if ff:
+        platform_mass_into(motion, R, rob[3], rob[4:7], rob[7:16].reshape((3, 3)), M)
+        for a in range(n):
+            s = 0.0
+            for b in range(n):
+                s += M[a, b] * ref[2 * n + b]
+            f[a] += s
+    return float(icf_into(W, f, tlo, thi, td, iw))
+
+
+def pretension_bounds(robot, pretension: float | list[float] | None) -> tuple[np.ndarray,
+                                                                              np.ndarray]:  # noqa: ANN001
+    """Distribution bounds ``[t_min, min(t_max, 2 t_p - t_min)]`` for the pretension ``t_p``
+    (default ``t_min + 0.1 (t_max - t_min)``)."""
+    from ..errors import ConfigError
+
+    m = robot.n_cables
+    tmin = np.asarray(robot.t_min, float)
+    tmax = np.asarray(robot.t_max, float)
+    tp = (tmin + 0.1 * (tmax - tmin) if pretension is None
+          else nonneg_gain(pretension, m, "pretension"))
+    if np.any(tp <= tmin) or np.any(tp >= tmax):
+        raise ConfigError(f"controller 'pretension': every value must lie strictly between "
+                          f"t_min and t_max ({tmin.tolist()} .. {tmax.tolist()} N), got "
+                          f"{np.atleast_1d(tp).tolist()}")
+    return tmin.copy(), np.minimum(tmax, 2.0 * tp - tmin)
+
+
+# ----------------------------------------------------------------------------- controller
+
+
+class CascadeConfig(ControllerConfig):
+    """``controller: {type: cascade, kp: 400, kv: 60, kp_force: 0.5, ki_force: 20}``.
+
+    kp (N/m, N m/rad), kv (N s/m, N m s/rad) : outer PD, one value or one per DOF.
+    feedforward : add the reference acceleration through the model mass (default false, as
+        in the paper's model-independent loop).
+    pretension : null-space pretension ``t_p`` (N); default ``t_min + 0.1 (t_max - t_min)``.
+    kp_force (1), ki_force (1/s) : inner force PI, one value or one per cable.
+    force_feedforward : include ``tau_d`` itself in the torque (default true).
+    u_min, u_max : motor torque limits (N m); default ``0`` and ``r t_max / g``.
+    """
+
+    type: Literal["cascade"] = "cascade"
+    kp: float | list[float] = 400.0
+    kv: float | list[float] = 60.0
+    feedforward: bool = False
+    pretension: float | list[float] | None = None
+    kp_force: float | list[float] = 0.5
+    ki_force: float | list[float] = 20.0
+    force_feedforward: bool = True
+    u_min: float | list[float] | None = None
+    u_max: float | list[float] | None = None
+
+
+@njit(cache=True)
+def cascade_step(t, dt, meas, ref, params, state, rob, ws, out):  # noqa: ANN001, ANN201
+    """Eqs. (10)-(12); aux ``[icf_status, |e|, min tau_d]``.
+
+    ``params = [kp | kv (n each) | tlo | thi | kpf | kif | u_min | u_max (m each) | ff | fff]``.
+    """
+    n = int(rob[1])
+    m = int(rob[2])
+    o = 19 + 16 * m
+    rd = rob[o:o + m]
+    gr = rob[o + 3 * m:o + 4 * m]
+    b = 2 * n
+    td = ws[0:m]
+    st = outer_pd_tensions(meas, ref, params[0:n], params[n:2 * n], params[b + 6 * m] > 0.5,
+                           params[b:b + m], params[b + m:b + 2 * m], rob, ws[m:], td)
+    fff = params[b + 6 * m + 1]
+    tau = meas[3 * n + 2 * m:3 * n + 3 * m]
+    tdmin = np.inf
+    for i in range(m):
+        kpf = params[b + 2 * m + i]
+        kif = params[b + 3 * m + i]
+        umin = params[b + 4 * m + i]
+        umax = params[b + 5 * m + i]
+        ef = td[i] - tau[i]
+        z = state[i] + dt * ef
+        c = rd[i] / gr[i]
+        u = c * (fff * td[i] + kpf * ef + kif * z)
+        uc = min(max(u, umin), umax)
+        if (u > umax and ef > 0.0) or (u < umin and ef < 0.0):
+            z = state[i]
+        state[i] = z
+        out[i] = uc
+        tdmin = min(tdmin, td[i])
+    e2 = 0.0
+    for a in range(n):
+        e = ref[a] - meas[a]
+        e2 += e * e
+    out[m] = st
+    out[m + 1] = np.sqrt(e2)
+    out[m + 2] = tdmin
+
+
+def torque_limits(robot, u_min, u_max) -> tuple[np.ndarray, np.ndarray]:  # noqa: ANN001
+    """Motor torque limits (m,) each, default ``[0, r t_max / g]``."""
+    from ..errors import ConfigError
+    from .base import expand_gain
+
+    m = robot.n_cables
+    c = np.asarray(robot.drum_radius, float) / np.asarray(robot.gear_ratio, float)
+    lo = np.zeros(m) if u_min is None else expand_gain(u_min, m, "u_min")
+    hi = c * np.asarray(robot.t_max, float) if u_max is None else expand_gain(u_max, m,
+                                                                              "u_max")
+    if np.any(lo >= hi):
+        raise ConfigError("controller 'u_min' must be below 'u_max' for every motor")
+    return lo, hi
+
+
+@register_controller
+class Cascade(Controller):
+    """Seed 004 cascade control: pose PD -> force distribution -> force PI (motor torques)."""
+
+    config_cls = CascadeConfig
+    kind = CommandKind.TORQUE
+    step = staticmethod(cascade_step)
+
+    def build_params(self) -> np.ndarray:
+        rb = self.robot
+        n, m = rb.n_dof, rb.n_cables
+        cfg = self.config
+        tlo, thi = pretension_bounds(rb, cfg.pretension)
+        lo, hi = torque_limits(rb, cfg.u_min, cfg.u_max)
+        self.n_state = m
+        self.workspace_size = m + outer_ws_size(n, m)
+        self.aux_names = ("icf_status", "error_norm", "desired_tension_min")
+        return np.concatenate([nonneg_gain(cfg.kp, n, "kp"), nonneg_gain(cfg.kv, n, "kv"),
+                               tlo, thi, nonneg_gain(cfg.kp_force, m, "kp_force"),
+                               nonneg_gain(cfg.ki_force, m, "ki_force"), lo, hi,
+                               [float(cfg.feedforward), float(cfg.force_feedforward)]])

@@ -1,0 +1,197 @@
+"""Computed torque (feedback linearisation) with the winch model, plus the shared model kernel.
+
+Control law (pose coordinates, per axis, ``e = q_ref - q``)::
+
+    q_dd_cmd = q_dd_ref + Kd (q_d_ref - q_d) + Kp (q_ref - q)                     (1)
+
+and the cable commands that make the controller's model accelerate by ``q_dd_cmd``:
+the platform wrench ``f = M(q) nu_dot + h(q, nu)`` (``nu = G q_d``,
+``nu_dot = G q_dd_cmd + G_dot q_d``) is distributed over the cables with the improved closed
+form (``W t = f``, ``t_min <= t <= t_max``), and with ``winch: true`` the drum dynamics of
+seed 000 (eqs. 11-14, ``J theta_dd + C theta_d = r t - g tau``) are inverted per cable::
+
+    t_cmd = t + D_J (W^T nu_dot - lvp) - D_C l_dot,   D_J = J / r^2,  D_C = C / r^2     (2)
+
+(``l_ddot = -W^T nu_dot + lvp``, ``lvp`` the velocity-product part of the cable acceleration),
+so that the command *tension* ``t_cmd = g tau / r`` (the plant's motor torque for a TENSION
+command) produces the actual cable tension ``t`` (>= t_min) on the ``rigid_winch`` plant.
+Substituting (2) into the plant gives ``e_dd + Kd e_d + Kp e = 0`` exactly when the model is
+exact and the distribution is feasible: the linearised system is a decoupled double
+integrator per axis (Khalil & Dombre, *Modeling, Identification and Control of Robots*,
+2002, ch. 14; for CDPRs e.g. Pott, *Cable-Driven Parallel Robots*, Springer 2018, ch. 9).
+
+Use ``winch: false`` with the ``rigid`` plant (ideal tension sources, no drum), where (2)
+would add drum torques that do not exist. Command kind: TENSION.
+
+:func:`accel_tensions` is the shared kernel of the model-based controllers (``smc``,
+``cartesian_pid``, ``computed_torque``).
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+from numba import njit
+from pydantic import Field
+
+from ..dynamics._kernels import (
+    cable_state_into,
+    plant_ws_size,
+    platform_bias_into,
+    platform_mass_into,
+    twist_acc_from_pose_into,
+)
+from ..statics._kernels import icf_into, icf_workspace_size
+from .base import CommandKind, Controller, ControllerConfig, expand_gain, register_controller
+
+# ----------------------------------------------------------------------------- shared kernel
+
+
+def accel_ws_size(n: int, m: int) -> int:
+    """Scratch length of :func:`accel_tensions`."""
+    return plant_ws_size(n, m) + 3 * n + icf_workspace_size(n, m)
+
+
+@njit(cache=True, inline="always")
+def accel_tensions(q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, rob: np.ndarray,
+                   ws: np.ndarray, t: np.ndarray, full_model: bool, winch: bool) -> int:
+    """Cable commands (m,) making the model platform at ``(q, qd)`` accelerate by ``qdd``.
+
+    Parameters
+    ----------
+    q, qd, qdd : (n,) float64
+        Pose (m, rad), pose rate and the desired pose acceleration (pose coordinates).
+    rob : (R,) float64
+        Packed model robot (:func:`cdprkit.control.base.pack_robot`).
+    ws : (accel_ws_size(n, m),) float64
+        Scratch.
+    t : (m,) float64
+        Output: command tensions (N); the actual cable tensions when ``winch`` is false.
+    full_model : bool
+        True: ``f = M nu_dot + h(q, nu)`` (velocity products and gravity). False: the
+        velocity products are dropped, ``f = M nu_dot - w_gravity``.
+    winch : bool
+        Add the drum inertia and damping terms, eq. (2) of the module docstring.
+
+    Returns
+    -------
+    int
+        Status of the tension distribution: 0 feasible, 1 infeasible (``t`` is the clamped
+        attempt), 2 rank-deficient structure matrix.
+    """
+    motion = int(rob[0])
+    n = int(rob[1])
+    m = int(rob[2])
+    o = 19 + 16 * m
+    geom = rob[19:o].reshape((m, 16))
+    rd = rob[o:o + m]
+    Jw = rob[o + m:o + 2 * m]
+    Cw = rob[o + 2 * m:o + 3 * m]
+    tmin = rob[o + 4 * m:o + 5 * m]
+    tmax = rob[o + 5 * m:o + 6 * m]
+    P = 12 * m + 2 * n * m + 2 * n * n + 6 * n + 48  # dynamics._kernels.plant_ws_size
+    pws = ws[0:P]
+    nu = ws[P:P + n]
+    nud = ws[P + n:P + 2 * n]
+    f = ws[P + 2 * n:P + 3 * n]
+    iw = ws[P + 3 * n:]
+    # plant scratch views (see dynamics._kernels._views)
+    ld = pws[m:2 * m]
+    lvp = pws[5 * m:6 * m]
+    j = 6 * m + 3 * m
+    W = pws[j:j + n * m].reshape((n, m))
+    j += n * m
+    M = pws[j:j + n * n].reshape((n, n))
+    j += n * n + 4 * n  # skip b, acc, qd
+    h = pws[j - n:j]
+    j += 3
+    R = pws[j:j + 9].reshape((3, 3))
+    twist_acc_from_pose_into(motion, q, qd, qdd, nu, nud)
+    cable_state_into(motion, q, nu, geom, pws, winch)
+    platform_mass_into(motion, R, rob[3], rob[4:7], rob[7:16].reshape((3, 3)), M)
+    if full_model:
+        platform_bias_into(motion, R, rob[3], rob[4:7], rob[7:16].reshape((3, 3)), rob[16:19],
+                           nu, h)
+    else:
+        for a in range(n):
+            f[a] = 0.0
+        platform_bias_into(motion, R, rob[3], rob[4:7], rob[7:16].reshape((3, 3)), rob[16:19],
+                           f, h)
+    for a in range(n):
+        s = h[a]
+        for b in range(n):
+            s += M[a, b] * nud[b]
+        f[a] = s
+    st = icf_into(W, f, tmin, tmax, t, iw)
+    if winch:
+        for i in range(m):
+            r2 = rd[i] * rd[i]
+            s = -lvp[i]
+            for a in range(n):
+                s += W[a, i] * nud[a]
+            t[i] += Jw[i] / r2 * s - Cw[i] / r2 * ld[i]
+    return st
+
+
+# ----------------------------------------------------------------------------- controller
+
+
+class ComputedTorqueConfig(ControllerConfig):
+    """``controller: {type: computed_torque, kp: .., kd: .., winch: true}``.
+
+    kp : 1/s^2, one value or one per DOF (default 400: natural frequency 20 rad/s).
+    kd : 1/s, one value or one per DOF (default 40: critical damping with kp = 400).
+    winch : invert the drum dynamics too (eq. 2); false for the ``rigid`` plant.
+    """
+
+    type: Literal["computed_torque"] = "computed_torque"
+    kp: float | list[float] = 400.0
+    kd: float | list[float] = 40.0
+    winch: bool = True
+    velocity_products: bool = Field(True, description="include h(q, nu) beyond gravity")
+
+
+@njit(cache=True)
+def computed_torque_step(t, dt, meas, ref, params, state, rob, ws, out):
+    """Eq. (1) + model inversion (2); aux ``[icf_status, |e|]``."""
+    n = int(rob[1])
+    m = int(rob[2])
+    a = ws[0:n]
+    e2 = 0.0
+    for k in range(n):
+        e = ref[k] - meas[k]
+        ed = ref[n + k] - meas[n + k]
+        a[k] = ref[2 * n + k] + params[k] * e + params[n + k] * ed
+        e2 += e * e
+    st = accel_tensions(meas[0:n], meas[n:2 * n], a, rob, ws[n:], out[0:m],
+                        params[2 * n] > 0.5, params[2 * n + 1] > 0.5)
+    out[m] = st
+    out[m + 1] = np.sqrt(e2)
+
+
+def nonneg_gain(value: float | list[float], size: int, name: str) -> np.ndarray:
+    """:func:`expand_gain` that also refuses negative values (they make the loop unstable)."""
+    from ..errors import ConfigError
+
+    g = expand_gain(value, size, name)
+    if np.any(g < 0):
+        raise ConfigError(f"controller gain {name!r}: values must be >= 0, got {g.tolist()}")
+    return g
+
+
+@register_controller
+class ComputedTorque(Controller):
+    """Feedback linearisation of the platform + winch model (command: tensions)."""
+
+    config_cls = ComputedTorqueConfig
+    kind = CommandKind.TENSION
+    step = staticmethod(computed_torque_step)
+
+    def build_params(self) -> np.ndarray:
+        n, m = self.robot.n_dof, self.robot.n_cables
+        cfg = self.config
+        self.workspace_size = n + accel_ws_size(n, m)
+        self.aux_names = ("icf_status", "error_norm")
+        return np.concatenate([nonneg_gain(cfg.kp, n, "kp"), nonneg_gain(cfg.kd, n, "kd"),
+                               [float(cfg.velocity_products), float(cfg.winch)]])

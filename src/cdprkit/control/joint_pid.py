@@ -1,0 +1,322 @@
+"""Joint-space PID per motor on the motor angle from the IK of the reference (seed 002).
+
+Reference motor angles (controller model, zero at home, positive paying out)::
+
+    theta_ref = g (L(q_ref) - L_home) / r,   theta_d_ref = g l_dot(q_ref, q_d_ref) / r       (1)
+
+with ``l_dot = -W^T G q_d`` (structure matrix ``W``, ``nu = G q_d``).
+
+``output: torque`` (command kind TORQUE, positive reels cable in): per motor, with
+``e = theta_ref - theta`` and the integrator ``z = int e dt``::
+
+    tau = tau_ff - (Kp e + Ki z + Kd (theta_d_ref - theta_d))                          (2)
+    tau_cmd = clip(tau, u_min, u_max)
+
+(the minus sign: a positive angle error means too little cable paid out, so the motor must
+pay out, i.e. a negative reel-in torque). ``tau_ff`` is ``feedforward``:
+``none``; ``pretension`` (default) the torque ``r t_pre / g`` that holds every cable at the
+pretension ``t_pre`` (a joint PID alone leaves the internal force of a redundant robot
+undetermined); ``model`` the torques of the reference's inverse dynamics distributed over the
+cables (:func:`cdprkit.control.feedforward.tensions_for_accel`). Output limits default to
+the torques of the tension limits, ``[r t_min / g, r t_max / g]``. Anti-windup: ``clamping``
+(conditional integration: the integrator does not move in the direction that deepens the
+saturation) or ``back_calculation`` (``z += dt (e - (tau_cmd - tau) / (Ki Tt))``, note the
+sign of (2)), Astrom & Hagglund, *Advanced PID Control*, 2006, sec. 3.5.
+
+``output: servo`` (command kind MOTOR_ANGLE): the setpoints ``clip(theta_ref, angle_min,
+angle_max)`` for the position servo in the motor (seed 002: the Dynamixel's own PID closes the
+loop; the simulator's servo model takes its gains from the scenario's ``actuator:`` section,
+which :meth:`JointPID.servo_actuator` fills from this config, and
+:func:`dynamixel_gains_to_si` converts the seed's control-table gains Kp = 240, Ki = 48.83,
+Kd = 2.4). The PID gains of the config are not used by the step in this mode.
+
+Dynamixel units (ROBOTIS e-Manual, MX-64(2.0) control table, "Position PID Gain (80, 82,
+84)"): the internal gains are ``K_P = KPP_TBL / 128``, ``K_I = KPI_TBL / 65536``,
+``K_D = KPD_TBL / 16``, acting on the position error in encoder ticks and producing PWM
+counts (``PWM Limit`` 885 = 100 %). See :func:`dynamixel_gains_to_si` for the conversion to
+N m/rad and its assumptions.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+import numpy as np
+from numba import njit
+from pydantic import Field
+
+from ..dynamics._kernels import twist_acc_from_pose_into
+from ..kinematics._kernels import ik_into
+from .base import CommandKind, Controller, ControllerConfig, register_controller
+from .computed_torque import nonneg_gain
+from .feedforward import tensions_for_accel, wrench_ws_size
+
+# ----------------------------------------------------------------------------- Dynamixel units
+
+#: ROBOTIS e-Manual, MX-64(2.0), Position PID Gain(80, 82, 84): K = K_TBL / divisor
+DXL_KP_DIV = 128.0
+DXL_KI_DIV = 65536.0
+DXL_KD_DIV = 16.0
+#: MX-64(2.0) PWM Limit(36) initial value: 885 counts = 100 % duty
+DXL_PWM_FULL = 885.0
+#: seed 002, Table 5 (read as control-table values)
+SEED002_GAINS = {"kp": 240.0, "ki": 48.83, "kd": 2.4}
+
+
+def dynamixel_gains_to_si(kp_tbl: float, ki_tbl: float, kd_tbl: float, *,
+                          stall_torque: float = 6.0, ticks_per_rev: int = 4096,
+                          pwm_full: float = DXL_PWM_FULL,
+                          cycle: float = 1e-3) -> dict[str, float]:
+    """Dynamixel MX (Protocol 2.0) position-PID control-table gains -> SI motor-shaft gains.
+
+    Parameters
+    ----------
+    kp_tbl, ki_tbl, kd_tbl : float
+        Position P/I/D Gain (addresses 84, 82, 80) as written to the control table.
+    stall_torque : float
+        Output torque at 100 % PWM and zero speed (N m; MX-64 at 12 V: 6.0).
+    ticks_per_rev : int
+        Encoder ticks per output revolution (4096 for the MX-64).
+    pwm_full : float
+        PWM counts for 100 % duty (the PWM Limit, 885).
+    cycle : float
+        Period of the servo's internal control loop (s). **Assumption**: the e-Manual does
+        not state it; 1 ms is used by default. It scales the I and D gains only.
+
+    Returns
+    -------
+    dict
+        ``kp`` (N m/rad), ``ki`` (N m/(rad s)), ``kd`` (N m s/rad): the gains of
+        ``tau = kp e + ki int(e) dt + kd e_dot`` on the output shaft, for the simulator's
+        servo model (scenario ``actuator:``).
+
+    Notes
+    -----
+    e-Manual: ``K_P = KPP_TBL / 128``, ``K_I = KPI_TBL / 65536``, ``K_D = KPD_TBL / 16``; the
+    controller maps the error in ticks to PWM counts. With the torque proportional to the
+    duty at stall (``tau = stall_torque * PWM / pwm_full``, back-EMF ignored, the speed
+    limit is the servo model's torque-speed line), one tick = ``2 pi / ticks_per_rev`` rad,
+    the integral summed once per ``cycle`` and the derivative a difference per ``cycle``::
+
+        kp_SI = K_P c,  ki_SI = K_I c / cycle,  kd_SI = K_D c cycle,
+        c = (stall_torque / pwm_full) (ticks_per_rev / 2 pi)
+
+    Seed 002 (Kp 240, Ki 48.83, Kd 2.4) gives about 8.3 N m/rad, 5.4 N m/(rad s) and
+    0.0104 N m s/rad.
+    """
+    for name, v in (("kp_tbl", kp_tbl), ("ki_tbl", ki_tbl), ("kd_tbl", kd_tbl)):
+        if not (math.isfinite(v) and v >= 0):
+            from ..errors import InputError
+
+            raise InputError(f"{name} must be a finite number >= 0, got {v}")
+    c = stall_torque / pwm_full * ticks_per_rev / (2.0 * math.pi)
+    return {"kp": kp_tbl / DXL_KP_DIV * c, "ki": ki_tbl / DXL_KI_DIV * c / cycle,
+            "kd": kd_tbl / DXL_KD_DIV * c * cycle}
+
+
+def si_gains_to_dynamixel(kp: float, ki: float, kd: float, *, stall_torque: float = 6.0,
+                          ticks_per_rev: int = 4096, pwm_full: float = DXL_PWM_FULL,
+                          cycle: float = 1e-3) -> dict[str, int]:
+    """Inverse of :func:`dynamixel_gains_to_si`, rounded to the integer table values
+    (0..16383 each)."""
+    c = stall_torque / pwm_full * ticks_per_rev / (2.0 * math.pi)
+    vals = {"kp_tbl": kp / c * DXL_KP_DIV, "ki_tbl": ki * cycle / c * DXL_KI_DIV,
+            "kd_tbl": kd / (c * cycle) * DXL_KD_DIV}
+    return {k: int(min(max(round(v), 0), 16383)) for k, v in vals.items()}
+
+
+# ----------------------------------------------------------------------------- controller
+
+
+class JointPIDConfig(ControllerConfig):
+    """``controller: {type: joint_pid, output: torque, kp: 2.0, ki: 5.0, kd: 0.05}``.
+
+    output : ``torque`` (TORQUE command, the PID runs here) or ``servo`` (MOTOR_ANGLE
+        setpoints, the PID runs in the servo model).
+    kp (N m/rad), ki (N m/(rad s)), kd (N m s/rad) : one value or one per motor.
+    feedforward : ``none``, ``pretension`` or ``model`` (see the module docstring).
+    pretension : N; default ``t_min + 0.05 (t_max - t_min)`` per cable.
+    u_min, u_max : torque limits (N m); default the torques of ``t_min`` and ``t_max``.
+    angle_min, angle_max : setpoint limits in servo mode (rad); default unlimited.
+    anti_windup : ``clamping`` or ``back_calculation``; tracking_time : ``Tt`` (s).
+    """
+
+    type: Literal["joint_pid"] = "joint_pid"
+    output: Literal["torque", "servo"] = "torque"
+    kp: float | list[float] = 2.0
+    ki: float | list[float] = 5.0
+    kd: float | list[float] = 0.05
+    feedforward: Literal["none", "pretension", "model"] = "pretension"
+    pretension: float | list[float] | None = None
+    u_min: float | list[float] | None = None
+    u_max: float | list[float] | None = None
+    angle_min: float | list[float] | None = None
+    angle_max: float | list[float] | None = None
+    anti_windup: Literal["clamping", "back_calculation"] = "clamping"
+    tracking_time: float | None = Field(None, gt=0)
+
+
+@njit(cache=True, inline="always")
+def _ref_angles(ref: np.ndarray, rob: np.ndarray, ws: np.ndarray, th: np.ndarray,
+                thd: np.ndarray) -> None:
+    """Eq. (1) into ``th``, ``thd`` (m,); ``ws`` needs ``4 m + 2 n m + 2 n + 15``."""
+    motion = int(rob[0])
+    n = int(rob[1])
+    m = int(rob[2])
+    o = 19 + 16 * m
+    geom = rob[19:o].reshape((m, 16))
+    rd = rob[o:o + m]
+    gr = rob[o + 3 * m:o + 4 * m]
+    Lh = rob[o + 6 * m:o + 7 * m]
+    j = 0
+    L = ws[j:j + m]
+    j += m
+    U = ws[j:j + 3 * m].reshape((m, 3))
+    j += 3 * m
+    W = ws[j:j + n * m].reshape((n, m))
+    j += n * m
+    p = ws[j:j + 3]
+    j += 3
+    R = ws[j:j + 9].reshape((3, 3))
+    j += 9
+    bw = ws[j:j + 3]
+    j += 3
+    nu = ws[j:j + n]
+    j += n
+    nud = ws[j:j + n]
+    ik_into(motion, ref[0:n], geom, L, U, W, p, R, bw)
+    twist_acc_from_pose_into(motion, ref[0:n], ref[n:2 * n], ref[2 * n:3 * n], nu, nud)
+    for i in range(m):
+        s = 0.0
+        for a in range(n):
+            s -= W[a, i] * nu[a]
+        th[i] = gr[i] * (L[i] - Lh[i]) / rd[i]
+        thd[i] = gr[i] * s / rd[i]
+
+
+@njit(cache=True)
+def joint_pid_step(t, dt, meas, ref, params, state, rob, ws, out):  # noqa: ANN001, ANN201
+    """Eqs. (1)-(2); aux ``[max |e| (rad), integral_max]`` (+ ``icf_status`` with model ff).
+
+    ``params = [kp | ki | kd | tau_ff_const | u_min | u_max | amin | amax | tt (m each) |
+    servo | ff_mode | back]``.
+    """
+    n = int(rob[1])
+    m = int(rob[2])
+    th = ws[0:m]
+    thd = ws[m:2 * m]
+    tff = ws[2 * m:3 * m]
+    rest = ws[3 * m:]
+    _ref_angles(ref, rob, rest, th, thd)
+    servo = params[9 * m] > 0.5
+    ffm = int(params[9 * m + 1])
+    back = params[9 * m + 2] > 0.5
+    ang = meas[3 * n + 3 * m:3 * n + 4 * m]
+    spd = meas[3 * n + 4 * m:3 * n + 5 * m]
+    emax = 0.0
+    for i in range(m):
+        emax = max(emax, abs(th[i] - ang[i]))
+    out[m] = emax
+    if servo:
+        for i in range(m):
+            out[i] = min(max(th[i], params[6 * m + i]), params[7 * m + i])
+        out[m + 1] = 0.0
+        out[m + 2] = 0.0
+        return
+    st = 0
+    if ffm == 2:
+        o = 19 + 16 * m
+        st = tensions_for_accel(ref[0:n], ref[n:2 * n], ref[2 * n:3 * n], rob, rest, tff)
+        for i in range(m):
+            tff[i] = rob[o + i] * tff[i] / rob[o + 3 * m + i]
+    else:
+        for i in range(m):
+            tff[i] = params[3 * m + i]
+    imax = 0.0
+    for i in range(m):
+        kp = params[i]
+        ki = params[m + i]
+        kd = params[2 * m + i]
+        umin = params[4 * m + i]
+        umax = params[5 * m + i]
+        e = th[i] - ang[i]
+        ed = thd[i] - spd[i]
+        z = state[i] + dt * e
+        u = tff[i] - (kp * e + ki * z + kd * ed)
+        uc = min(max(u, umin), umax)
+        if back:
+            if ki > 0.0:
+                z = state[i] + dt * (e - (uc - u) / (ki * params[8 * m + i]))
+        elif uc != u:
+            # clamping: keep z where moving it would deepen the saturation (u falls with z)
+            if (u > umax and e < 0.0) or (u < umin and e > 0.0):
+                z = state[i]
+        state[i] = z
+        out[i] = uc
+        imax = max(imax, abs(ki * z))
+    out[m + 1] = imax
+    out[m + 2] = st
+
+
+@register_controller
+class JointPID(Controller):
+    """Joint-space PID per motor on IK motor angles (seed 002); torque or servo setpoints."""
+
+    config_cls = JointPIDConfig
+    kind = CommandKind.TORQUE
+    step = staticmethod(joint_pid_step)
+
+    def __init__(self, config: JointPIDConfig | dict, robot) -> None:  # noqa: ANN001
+        super().__init__(config, robot)
+        # the command kind depends on the config (instance attribute shadows the class one)
+        self.kind = (CommandKind.MOTOR_ANGLE if self.config.output == "servo"
+                     else CommandKind.TORQUE)
+
+    def build_params(self) -> np.ndarray:
+        from ..errors import ConfigError
+
+        rb = self.robot
+        n, m = rb.n_dof, rb.n_cables
+        cfg = self.config
+        kp = nonneg_gain(cfg.kp, m, "kp")
+        ki = nonneg_gain(cfg.ki, m, "ki")
+        kd = nonneg_gain(cfg.kd, m, "kd")
+        r, g = np.asarray(rb.drum_radius, float), np.asarray(rb.gear_ratio, float)
+        tmin, tmax = np.asarray(rb.t_min, float), np.asarray(rb.t_max, float)
+        pre = (tmin + 0.05 * (tmax - tmin) if cfg.pretension is None
+               else nonneg_gain(cfg.pretension, m, "pretension"))
+        tff = r * pre / g if cfg.feedforward == "pretension" else np.zeros(m)
+        u_min = r * tmin / g if cfg.u_min is None else _vec(cfg.u_min, m, "u_min")
+        u_max = r * tmax / g if cfg.u_max is None else _vec(cfg.u_max, m, "u_max")
+        if np.any(u_min >= u_max):
+            raise ConfigError("controller 'u_min' must be below 'u_max' for every motor")
+        amin = np.full(m, -np.inf) if cfg.angle_min is None else _vec(cfg.angle_min, m,
+                                                                       "angle_min")
+        amax = np.full(m, np.inf) if cfg.angle_max is None else _vec(cfg.angle_max, m,
+                                                                      "angle_max")
+        if cfg.tracking_time is not None:
+            tt = np.full(m, float(cfg.tracking_time))
+        else:
+            tt = np.where(ki > 0, kp / np.where(ki > 0, ki, 1.0), 1.0)
+            tt = np.where(tt > 0, tt, 1.0)
+        self.n_state = m
+        self.workspace_size = 3 * m + max(4 * m + 2 * n * m + 2 * n + 15, wrench_ws_size(n, m))
+        self.aux_names = ("angle_error_max", "integral_max", "icf_status")
+        ffm = {"none": 0, "pretension": 1, "model": 2}[cfg.feedforward]
+        return np.concatenate([kp, ki, kd, tff, u_min, u_max, amin, amax, tt,
+                               [float(cfg.output == "servo"), float(ffm),
+                                float(cfg.anti_windup == "back_calculation")]])
+
+    def servo_actuator(self) -> dict[str, float]:
+        """The config's gains as a scenario ``actuator:`` mapping (servo mode)."""
+        kp = float(np.mean(np.atleast_1d(self.config.kp)))
+        ki = float(np.mean(np.atleast_1d(self.config.ki)))
+        kd = float(np.mean(np.atleast_1d(self.config.kd)))
+        return {"kp": kp, "ki": ki, "kd": kd}
+
+
+def _vec(value: float | list[float], size: int, name: str) -> np.ndarray:
+    from .base import expand_gain
+
+    return expand_gain(value, size, name)

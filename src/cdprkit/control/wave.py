@@ -1,0 +1,157 @@
+"""Wave-based control of seed 004 (Khalilpour et al., Fig. 5, eqs. 13-17).
+
+Outer loop and force distribution as in cascade control (eqs. 16-17, see
+:mod:`cdprkit.control.cascade`): ``f_d = Kp (x_d - x) + Kv (x_d_dot - x_dot) - w_g``,
+``tau_d = W^+ f_d + (I - W^+ W) t_p`` (improved closed form, ``tau_d >= t_min``).
+
+Admittance integrator on the force error (eq. 15) shifts the desired cable lengths (eq. 14)::
+
+    L_tau = Y int (tau_d - tau) dt,      L_f = L_d - L_tau,      L_f_dot = L_d_dot - Y (tau_d - tau)
+
+with ``L_d = L(x_d)``, ``L_d_dot = -W(x_d)^T G x_d_dot`` from the controller's (possibly
+wrong) model: a cable that pulls less than desired (``tau < tau_d``) gets a shorter length
+target, so it is reeled in until it carries its share, whatever the kinematic error.
+
+Joint-space PD on the lengths (eq. 13), as a motor torque (positive reels in)::
+
+    U = Kp_l (L_f - L) + Kv_l (L_f_dot - L_dot)          (N, along the cable; > 0 pays out)
+    u = (r / g) (ff tau_d - U)                           clipped to [u_min, u_max]
+
+``ff tau_d`` (``force_feedforward``, default true) is the static torque of the desired tension,
+so the PD only corrects; without it the admittance integrator builds the holding force up.
+``L`` and ``L_dot`` are the measured cable lengths and speeds (encoders). Command kind:
+TORQUE. State: ``L_tau`` (m,), forward Euler.
+
+Defaults are tuned for the library robot ``arascam`` (4.5 kg, drum 3 cm): Kp = 400 N/m,
+Kv = 60 N s/m, Kp_l = 4000 N/m, Kv_l = 200 N s/m, Y = 0.005 m/(N s).
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+from numba import njit
+from pydantic import Field
+
+from ..dynamics._kernels import twist_acc_from_pose_into
+from ..kinematics._kernels import ik_into
+from .base import CommandKind, Controller, ControllerConfig, register_controller
+from .cascade import outer_pd_tensions, outer_ws_size, pretension_bounds, torque_limits
+from .computed_torque import nonneg_gain
+
+
+class WaveConfig(ControllerConfig):
+    """``controller: {type: wave, kp: 400, kv: 60, kp_length: 4000, kv_length: 200,
+    admittance: 0.005}``.
+
+    kp, kv : outer PD (N/m, N s/m; per DOF). feedforward : reference acceleration term.
+    pretension : null-space pretension (N); default ``t_min + 0.1 (t_max - t_min)``.
+    kp_length (N/m), kv_length (N s/m) : joint-space PD, one value or one per cable.
+    admittance : ``Y`` (m/(N s)), one value or one per cable.
+    force_feedforward : include ``tau_d`` in the torque. u_min, u_max : torque limits (N m).
+    """
+
+    type: Literal["wave"] = "wave"
+    kp: float | list[float] = 400.0
+    kv: float | list[float] = 60.0
+    feedforward: bool = False
+    pretension: float | list[float] | None = None
+    kp_length: float | list[float] = 4000.0
+    kv_length: float | list[float] = 200.0
+    admittance: float | list[float] = Field(0.005, description="Y, m/(N s)")
+    force_feedforward: bool = True
+    u_min: float | list[float] | None = None
+    u_max: float | list[float] | None = None
+
+
+@njit(cache=True)
+def wave_step(t, dt, meas, ref, params, state, rob, ws, out):  # noqa: ANN001, ANN201
+    """Eqs. (13)-(17); aux ``[icf_status, |e|, max |L_tau|]``.
+
+    ``params = [kp | kv (n) | tlo | thi | kpl | kvl | Y | u_min | u_max (m) | ff | fff]``.
+    """
+    motion = int(rob[0])
+    n = int(rob[1])
+    m = int(rob[2])
+    o = 19 + 16 * m
+    geom = rob[19:o].reshape((m, 16))
+    rd = rob[o:o + m]
+    gr = rob[o + 3 * m:o + 4 * m]
+    b = 2 * n
+    td = ws[0:m]
+    Ld = ws[m:2 * m]
+    Ldd = ws[2 * m:3 * m]
+    j = 3 * m
+    U = ws[j:j + 3 * m].reshape((m, 3))
+    j += 3 * m
+    W = ws[j:j + n * m].reshape((n, m))
+    j += n * m
+    p = ws[j:j + 3]
+    j += 3
+    R = ws[j:j + 9].reshape((3, 3))
+    j += 9
+    bw = ws[j:j + 3]
+    j += 3
+    nu = ws[j:j + n]
+    j += n
+    nud = ws[j:j + n]
+    j += n
+    # desired lengths and speeds of the reference (model IK)
+    ik_into(motion, ref[0:n], geom, Ld, U, W, p, R, bw)
+    twist_acc_from_pose_into(motion, ref[0:n], ref[n:2 * n], ref[2 * n:3 * n], nu, nud)
+    for i in range(m):
+        s = 0.0
+        for a in range(n):
+            s -= W[a, i] * nu[a]
+        Ldd[i] = s
+    st = outer_pd_tensions(meas, ref, params[0:n], params[n:2 * n], params[b + 7 * m] > 0.5,
+                           params[b:b + m], params[b + m:b + 2 * m], rob, ws[j:], td)
+    fff = params[b + 7 * m + 1]
+    L = meas[3 * n:3 * n + m]
+    Ldot = meas[3 * n + m:3 * n + 2 * m]
+    tau = meas[3 * n + 2 * m:3 * n + 3 * m]
+    lmax = 0.0
+    for i in range(m):
+        kpl = params[b + 2 * m + i]
+        kvl = params[b + 3 * m + i]
+        Y = params[b + 4 * m + i]
+        ef = td[i] - tau[i]
+        state[i] += dt * Y * ef
+        Lf = Ld[i] - state[i]
+        Lfd = Ldd[i] - Y * ef
+        Uc = kpl * (Lf - L[i]) + kvl * (Lfd - Ldot[i])
+        u = rd[i] / gr[i] * (fff * td[i] - Uc)
+        out[i] = min(max(u, params[b + 5 * m + i]), params[b + 6 * m + i])
+        lmax = max(lmax, abs(state[i]))
+    e2 = 0.0
+    for a in range(n):
+        e = ref[a] - meas[a]
+        e2 += e * e
+    out[m] = st
+    out[m + 1] = np.sqrt(e2)
+    out[m + 2] = lmax
+
+
+@register_controller
+class WaveBased(Controller):
+    """Seed 004 wave-based control: admittance-shifted lengths + joint PD (motor torques)."""
+
+    config_cls = WaveConfig
+    kind = CommandKind.TORQUE
+    step = staticmethod(wave_step)
+
+    def build_params(self) -> np.ndarray:
+        rb = self.robot
+        n, m = rb.n_dof, rb.n_cables
+        cfg = self.config
+        tlo, thi = pretension_bounds(rb, cfg.pretension)
+        lo, hi = torque_limits(rb, cfg.u_min, cfg.u_max)
+        self.n_state = m
+        self.workspace_size = 6 * m + n * m + 2 * n + 15 + outer_ws_size(n, m)
+        self.aux_names = ("icf_status", "error_norm", "length_shift_max")
+        return np.concatenate([nonneg_gain(cfg.kp, n, "kp"), nonneg_gain(cfg.kv, n, "kv"),
+                               tlo, thi, nonneg_gain(cfg.kp_length, m, "kp_length"),
+                               nonneg_gain(cfg.kv_length, m, "kv_length"),
+                               nonneg_gain(cfg.admittance, m, "admittance"), lo, hi,
+                               [float(cfg.feedforward), float(cfg.force_feedforward)]])

@@ -1,0 +1,135 @@
+"""Run directories: the resolved scenario, chunked Parquet time series, CSV, metrics, plots.
+
+Layout of ``DIR`` (``cdpr simulate SCENARIO.yaml --out DIR``)::
+
+    scenario.yaml              resolved scenario (every default filled in)
+    timeseries/part-00000.parquet, part-00001.parquet, ...   (pandas.read_parquet(DIR/'timeseries'))
+    timeseries.csv             the same rows as CSV
+    metadata.json              seed, versions, events, termination
+    metrics.json               tracking metrics per axis + events + termination
+    *.png                      pose tracking, cable tensions, cable lengths
+
+Each Parquet part is written to a temporary name and renamed, so an interrupted run keeps
+every part written before the interruption.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..sim.run import Run
+
+
+class RunWriter:
+    """Streams record rows into ``DIR/timeseries/part-XXXXX.parquet``."""
+
+    def __init__(self, out_dir: str | Path, columns: list[str]) -> None:
+        self.dir = Path(out_dir)
+        self.ts = self.dir / "timeseries"
+        self.ts.mkdir(parents=True, exist_ok=True)
+        for old in self.ts.glob("part-*.parquet"):
+            old.unlink()
+        self.columns = columns
+        self.parts = 0
+
+    def write_chunk(self, rows: np.ndarray, first_row: int = 0) -> None:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        table = pa.table({c: rows[:, i] for i, c in enumerate(self.columns)})
+        final = self.ts / f"part-{self.parts:05d}.parquet"
+        tmp = self.ts / f".part-{self.parts:05d}.parquet.tmp"
+        pq.write_table(table, tmp)
+        os.replace(tmp, final)
+        self.parts += 1
+
+
+def write_scenario(out_dir: str | Path, scenario: dict[str, Any]) -> None:
+    import yaml
+
+    Path(out_dir).mkdir(parents=True, exist_ok=True)
+    (Path(out_dir) / "scenario.yaml").write_text(yaml.safe_dump(scenario, sort_keys=False))
+
+
+def run_metrics(run: Run, dof_names: tuple[str, ...]) -> dict[str, Any]:
+    """Tracking metrics (``cdprkit.analysis.metrics.tracking_metrics``) + events."""
+    out: dict[str, Any] = {"events": run.events, "termination": run.termination}
+    if len(run) >= 2:
+        from ..analysis.metrics import tracking_metrics
+
+        ref = np.stack([run[f"{d}_ref"] for d in dof_names], axis=1)
+        act = np.stack([run[d] for d in dof_names], axis=1)
+        if np.all(np.isfinite(act)):
+            out["tracking"] = tracking_metrics(run.t, ref, act, list(dof_names))
+        tens = run.signals("tension_")
+        out["min_tension"] = float(np.min(tens))
+        out["max_tension"] = float(np.max(tens))
+    return out
+
+
+def _json(obj: Any) -> Any:
+    from ..cli._common import to_jsonable
+
+    return to_jsonable(obj)
+
+
+def finish_run_dir(out_dir: str | Path, run: Run, dof_names: tuple[str, ...],
+                   plots: bool = True) -> dict[str, Any]:
+    """Write CSV, metadata, metrics and plots; returns the metrics."""
+    d = Path(out_dir)
+    run.to_pandas().to_csv(d / "timeseries.csv", index=False)
+    meta = {k: v for k, v in run.metadata.items() if k != "scenario"}
+    (d / "metadata.json").write_text(json.dumps(_json(meta), indent=2))
+    metrics = run_metrics(run, dof_names)
+    (d / "metrics.json").write_text(json.dumps(_json(metrics), indent=2))
+    if plots and len(run) >= 2:
+        _plots(d, run, dof_names)
+    return metrics
+
+
+def _plots(d: Path, run: Run, dof_names: tuple[str, ...]) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(len(dof_names), 1, figsize=(7, 1.8 * len(dof_names) + 1),
+                             sharex=True, squeeze=False)
+    for ax, dname in zip(axes[:, 0], dof_names, strict=True):
+        ax.plot(run.t, run[f"{dname}_ref"], "--", label="reference")
+        ax.plot(run.t, run[dname], label="actual")
+        ax.set_ylabel(dname)
+    axes[0, 0].legend(loc="best")
+    axes[-1, 0].set_xlabel("t (s)")
+    fig.tight_layout()
+    fig.savefig(d / "tracking.png", dpi=90)
+    plt.close(fig)
+    for prefix, label, fname in (("tension_", "tension (N)", "tensions.png"),
+                                 ("length_", "length (m)", "lengths.png")):
+        fig, ax = plt.subplots(figsize=(7, 3))
+        cols = [c for c in run.columns if c.startswith(prefix)]
+        for c in cols:
+            ax.plot(run.t, run[c], label=c.removeprefix(prefix))
+        ax.set_xlabel("t (s)")
+        ax.set_ylabel(label)
+        ax.legend(loc="best", fontsize=7)
+        fig.tight_layout()
+        fig.savefig(d / fname, dpi=90)
+        plt.close(fig)
+
+
+def read_run_dir(out_dir: str | Path) -> Run:
+    """Read a run directory back into a :class:`Run` (rows of every complete part)."""
+    import pandas as pd
+
+    d = Path(out_dir)
+    df = pd.read_parquet(d / "timeseries")
+    meta: dict[str, Any] = {}
+    if (d / "metadata.json").exists():
+        meta = json.loads((d / "metadata.json").read_text())
+    return Run(list(df.columns), df.to_numpy(), meta)

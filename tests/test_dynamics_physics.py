@@ -1,0 +1,82 @@
+"""Physics of the plant models: hand derivation, equilibrium, energy conservation."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cdprkit.control.base import pack_robot
+from cdprkit.dynamics import _kernels as K
+from cdprkit.dynamics import forward_dynamics, initial_state, plant_vector, step_fixed
+from cdprkit.kinematics import ik
+from cdprkit.model import load_robot
+from cdprkit.statics import gravity_wrench
+
+
+def test_accel_matches_hand_derivation_planar_point():
+    r = load_robot("planar4")
+    q = np.array([0.05, -0.02])
+    t = np.array([1.0, 2.0, 3.0, 4.0])
+    # hand: a = sum t_i u_i / m with u_i from the attachment to the anchor (gravity is out of
+    # the plane for planar4)
+    B = q + r.attachments[:, :2]
+    d = r.anchors[:, :2] - B
+    u = d / np.linalg.norm(d, axis=1)[:, None]
+    np.testing.assert_allclose(forward_dynamics(r, q, [0, 0], t), (t @ u) / r.mass, rtol=1e-12)
+
+
+def test_distributed_tensions_hold_platform(robots):
+    from cdprkit.statics import distribute
+
+    for key in ("planar_rigid", "spatial_rigid", "spatial_point"):
+        r = robots[key]
+        q = r.home_pose
+        res = distribute(r, q)  # weight included
+        assert np.all(np.isfinite(gravity_wrench(r, q)))
+        acc = forward_dynamics(r, q, np.zeros(r.n_dof), res.tensions)
+        np.testing.assert_allclose(acc, 0.0, atol=1e-9)
+
+
+def test_rigid_winch_matches_seed000_form():
+    """(M + W D_J W^T) nu_dot = S tau - ... at zero speed: compare against the hand form."""
+    r = load_robot("planar4")
+    q = np.array([0.03, 0.01])
+    tau = np.array([0.02, 0.01, 0.03, 0.015])
+    rob = pack_robot(r)
+    x = np.concatenate([q, [0.0, 0.0]])
+    xd = np.zeros(4)
+    K.rhs_into(x, tau, np.zeros(2), rob, plant_vector("rigid_winch", 1), xd,
+               np.zeros(K.plant_ws_size(2, 4)))
+    W = ik(r, q).structure_matrix
+    Dj = np.diag(r.winch_inertia / r.drum_radius**2)
+    M = r.mass * np.eye(2) + W @ Dj @ W.T
+    S = W @ np.diag(r.gear_ratio / r.drum_radius)
+    np.testing.assert_allclose(xd[2:], np.linalg.solve(M, S @ tau), rtol=1e-10)
+
+
+def test_energy_conserved_undamped_elastic(make_robot):
+    """Passive, undamped elastic cables + free winches: total energy drifts < 1e-6 relative
+    over 0.5 s with RK4 at h = 1e-5 s (includes slack phases)."""
+    anchors = [[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]]
+    r = make_robot("e", "planar_point", anchors, [[0.0, 0.0]] * 4,
+                   workspace=([-0.35, -0.35], [0.35, 0.35]), stiffness_EA=500.0, damping=0.0,
+                   winch_inertia=1e-4, winch_damping=0.0, drum_radius=0.02, gear_ratio=1.0)
+    rob = pack_robot(r)
+    pc = plant_vector("elastic", 1)
+    x = initial_state(r, "elastic", False, np.array([0.02, 0.01]), np.array([0.3, -0.2]),
+                      np.full(4, 5.0))
+
+    def energy(x):
+        n, m = 2, 4
+        q, v = x[:n], x[n:2 * n]
+        th, thd = x[2 * n:2 * n + m], x[2 * n + m:]
+        L = ik(r, q, check_bounds=False).lengths
+        L0 = r.home_lengths + r.drum_radius * th
+        st = np.maximum(L - L0, 0.0)
+        V = np.sum(r.stiffness_EA * st**2 / (2 * L0))
+        return 0.5 * r.mass * v @ v + 0.5 * np.sum(r.winch_inertia * thd**2) + V \
+            - r.mass * r.gravity[:2] @ q
+
+    E0 = energy(x)
+    y = step_fixed(x, 1e-5, 50000, "rk4", np.zeros(4), np.zeros(2), rob, pc)
+    assert abs(energy(y) - E0) / E0 < 1e-6
+    assert not np.allclose(y[:2], x[:2])

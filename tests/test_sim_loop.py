@@ -1,0 +1,117 @@
+"""Closed loop: compiled == Python loop, batch == loop, failures, CLI."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cdprkit.errors import ConfigError, SimulationError, UnknownNameError
+from cdprkit.sim import load_scenario, simulate, simulate_batch
+
+ROOT = Path(__file__).resolve().parents[1]
+BASE = {"robot": "planar4", "duration": 0.2, "control_rate": 1000.0,
+        "plant": {"model": "rigid_winch"},
+        "controller": {"type": "cartesian_pd", "kp": 400.0, "kd": 40.0},
+        "initial": {"pose": [0.02, -0.01]}, "trajectory": {"type": "circle", "radius": 0.03,
+                                                           "period": 1.0}}
+
+
+def _sc(**kw):
+    d = json.loads(json.dumps(BASE))
+    d.update(kw)
+    return d
+
+
+def test_compiled_equals_python_loop():
+    sc = _sc(sensors={"noise": {"pose": 1e-4}, "seed": 5, "delay_steps": 2})
+    a = simulate(sc)
+    b = simulate(sc, compiled=False)
+    assert a.termination["completed"] and len(a) == 201
+    np.testing.assert_array_equal(a.data, b.data)
+
+
+def test_python_twin_of_step_matches():
+    from cdprkit.control.base import build_controller
+    from cdprkit.model import load_robot
+
+    r = load_robot("planar4")
+    ctrl = build_controller(BASE["controller"], r)
+
+    class PyCtrl:
+        kind = ctrl.kind
+        params = ctrl.params
+        workspace_size = ctrl.workspace_size
+        aux_names = ctrl.aux_names
+        initial_state = ctrl.initial_state
+        step = staticmethod(type(ctrl).step.py_func)
+
+    a = simulate(BASE)
+    b = simulate(BASE, controller=PyCtrl())
+    np.testing.assert_allclose(a.data, b.data, rtol=1e-9, atol=1e-12)
+
+
+def test_batch_equals_loop():
+    variants = [_sc(controller={"type": "cartesian_pd", "kp": kp, "kd": 30.0},
+                    sensors={"noise": {"pose": 1e-4}, "seed": s})
+                for kp, s in [(200.0, 1), (400.0, 2), (800.0, 3)]]
+    batch = simulate_batch(variants)
+    for v, r in zip(variants, batch, strict=True):
+        np.testing.assert_array_equal(simulate(v).data, r.data)
+
+
+def test_divergence_stops_with_reason_and_keeps_rows():
+    sc = _sc(disturbance={"wrench": [50.0, 0.0]}, plant={"model": "rigid"},
+             controller={"type": "feedforward"}, duration=2.0)
+    run = simulate(sc)
+    term = run.termination
+    assert not term["completed"]
+    assert term["reason"] in ("platform left the bounds", "cable length <= 0")
+    assert 0 < len(run) < 2001 and np.all(np.isfinite(run.data[:, :5]))
+
+
+def test_elastic_step_too_large_is_refused():
+    sc = _sc(plant={"model": "elastic", "substeps": 1}, control_rate=100.0)
+    with pytest.raises(SimulationError, match="largest stable"):
+        simulate(sc)
+
+
+def test_unknown_controller_lists_known():
+    with pytest.raises(UnknownNameError, match="cartesian_pd"):
+        simulate(_sc(controller={"type": "nope"}))
+
+
+def test_bad_gain_shape_names_key():
+    with pytest.raises(ConfigError, match="kp"):
+        simulate(_sc(controller={"type": "cartesian_pd", "kp": [1.0, 2.0, 3.0]}))
+
+
+def test_invalid_scenario_file(tmp_path):
+    p = tmp_path / "bad.yaml"
+    p.write_text("robot: planar4\nduration: -1\nplnt: {}\n")
+    with pytest.raises(ConfigError) as e:
+        load_scenario(p)
+    assert "duration" in str(e.value) and "plnt" in str(e.value)
+
+
+def test_cli_simulate_and_dynamics(tmp_path):
+    import pandas as pd
+
+    out = tmp_path / "run"
+    cmd = [sys.executable, "-m", "cdprkit.cli", "simulate",
+           str(ROOT / "examples" / "planar4_pd_circle.yaml"), "--out", str(out), "--json",
+           "--set", "duration=0.3", "--no-plots"]
+    res = subprocess.run(cmd, capture_output=True, text=True, check=True)
+    info = json.loads(res.stdout)
+    assert info["out_dir"] == str(out) and "events" in info and "metrics" in info
+    df = pd.read_parquet(out / "timeseries")
+    assert len(df) == 301 and "tension_c1" in df.columns
+    assert (out / "scenario.yaml").exists() and (out / "timeseries.csv").exists()
+    res = subprocess.run([sys.executable, "-m", "cdprkit.cli", "dynamics", "planar4",
+                          "--pose", "0.05,0", "--tensions", "1,2,3,4", "--json"],
+                         capture_output=True, text=True, check=True)
+    assert len(json.loads(res.stdout)["accel"]) == 2
