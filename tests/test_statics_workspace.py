@@ -167,6 +167,11 @@ def test_batch_equals_loop_and_shapes() -> None:
             # chunking does not change the answer
             _m2, g2 = evaluate_poses(r, Q, crit, method=method, wrench_box=box, chunk=7)
             np.testing.assert_array_equal(g2, margin)
+    Qb = grid_poses(r, 0.05, orientation=[0.1])
+    assert Qb.shape[0] >= 1024  # parallel kernel vs serial chunks
+    _, gp = evaluate_poses(r, Qb, "wrench-feasible", wrench_box=[5.0, 5.0, 0.5])
+    _, gs = evaluate_poses(r, Qb, "wrench-feasible", wrench_box=[5.0, 5.0, 0.5], chunk=100)
+    np.testing.assert_array_equal(gp, gs)
     M, G = evaluate_poses(r, Q.reshape(4, 10, 3))
     assert M.shape == (4, 10) and G.shape == (4, 10)
 

@@ -61,7 +61,7 @@ class CartesianPIDConfig(ControllerConfig):
 
 
 @njit(cache=True)
-def cartesian_pid_step(t, dt, meas, ref, params, state, rob, ws, out):  # noqa: ANN001, ANN201
+def cartesian_pid_step(t, dt, meas, ref, params, state, rob, ws, out):
     """Eq. (1) + model + ICF with anti-windup; aux ``[icf_status, |e|, |Ki z|_max]``.
 
     ``params = [kp | ki | kd | i_limit | a_limit | tt (n each) | ff | winch | mode]``.

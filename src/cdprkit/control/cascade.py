@@ -116,7 +116,7 @@ def outer_pd_tensions(meas: np.ndarray, ref: np.ndarray, kp: np.ndarray, kv: np.
 
 
 def pretension_bounds(robot, pretension: float | list[float] | None) -> tuple[np.ndarray,
-                                                                              np.ndarray]:  # noqa: ANN001
+                                                                              np.ndarray]:
     """Distribution bounds ``[t_min, min(t_max, 2 t_p - t_min)]`` for the pretension ``t_p``
     (default ``t_min + 0.1 (t_max - t_min)``)."""
     from ..errors import ConfigError
@@ -161,7 +161,7 @@ class CascadeConfig(ControllerConfig):
 
 
 @njit(cache=True)
-def cascade_step(t, dt, meas, ref, params, state, rob, ws, out):  # noqa: ANN001, ANN201
+def cascade_step(t, dt, meas, ref, params, state, rob, ws, out):
     """Eqs. (10)-(12); aux ``[icf_status, |e|, min tau_d]``.
 
     ``params = [kp | kv (n each) | tlo | thi | kpf | kif | u_min | u_max (m each) | ff | fff]``.
@@ -202,7 +202,7 @@ def cascade_step(t, dt, meas, ref, params, state, rob, ws, out):  # noqa: ANN001
     out[m + 2] = tdmin
 
 
-def torque_limits(robot, u_min, u_max) -> tuple[np.ndarray, np.ndarray]:  # noqa: ANN001
+def torque_limits(robot, u_min, u_max) -> tuple[np.ndarray, np.ndarray]:
     """Motor torque limits (m,) each, default ``[0, r t_max / g]``."""
     from ..errors import ConfigError
     from .base import expand_gain

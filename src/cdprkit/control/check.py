@@ -241,7 +241,7 @@ def check_controller(controller_or_cfg: Any, robot: Robot | str, *, steps: int =
     name = getattr(getattr(ctrl, "config", None), "type", None) or type(ctrl).__name__
     rep = ControllerReport(str(name))
     add = rep.results.append
-    n, m = robot.n_dof, robot.n_cables
+    m = robot.n_cables
 
     # --- interface
     problems = []
@@ -274,7 +274,7 @@ def check_controller(controller_or_cfg: Any, robot: Robot | str, *, steps: int =
                             f"{s0.dtype} {s0.shape}")
         elif not np.all(np.isfinite(s0)):
             problems.append("initial_state is not finite")
-    except Exception as e:  # noqa: BLE001
+    except Exception as e:
         problems.append(f"initial_state raised {type(e).__name__}: {e}")
     add(CheckResult("interface", not problems, "; ".join(problems)))
     if problems:
@@ -290,7 +290,7 @@ def check_controller(controller_or_cfg: Any, robot: Robot | str, *, steps: int =
     # --- finite outputs, bounds
     try:
         r0 = _run(step, ctrl, meas, refs, dt, rob, fresh())
-    except Exception as e:  # noqa: BLE001
+    except Exception as e:
         add(CheckResult("finite_outputs", False, f"step raised {type(e).__name__}: {e}"))
         return _finish(rep, raise_on_failure)
     bad = np.argwhere(~np.isfinite(r0["out"]))
@@ -363,7 +363,7 @@ def check_controller(controller_or_cfg: Any, robot: Robot | str, *, steps: int =
             err = float(np.max(np.abs(a - b) / scale_)) if a.size else 0.0
             ok = bool(np.all(np.isfinite(a))) and err <= rtol
             add(CheckResult("python_twin", ok, f"max relative difference {err:.2e}"))
-        except Exception as e:  # noqa: BLE001
+        except Exception as e:
             add(CheckResult("python_twin", False, f"py_func raised {type(e).__name__}: {e}"))
 
     # --- simulate vs simulate_batch
@@ -382,7 +382,7 @@ def _sim_batch_check(ctrl: Any, robot: Robot, scenario: dict[str, Any]) -> Check
     try:
         single = simulate(sc, robot=robot, controller=ctrl)
         batch = simulate_batch([sc, sc], robot=robot, controllers=[ctrl, ctrl])
-    except Exception as e:  # noqa: BLE001
+    except Exception as e:
         return CheckResult("sim_batch", False, f"{type(e).__name__}: {e}")
     for j, b in enumerate(batch):
         if not np.array_equal(b.data, single.data, equal_nan=True):

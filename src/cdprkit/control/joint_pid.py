@@ -196,7 +196,7 @@ def _ref_angles(ref: np.ndarray, rob: np.ndarray, ws: np.ndarray, th: np.ndarray
 
 
 @njit(cache=True)
-def joint_pid_step(t, dt, meas, ref, params, state, rob, ws, out):  # noqa: ANN001, ANN201
+def joint_pid_step(t, dt, meas, ref, params, state, rob, ws, out):
     """Eqs. (1)-(2); aux ``[max |e| (rad), integral_max]`` (+ ``icf_status`` with model ff).
 
     ``params = [kp | ki | kd | tau_ff_const | u_min | u_max | amin | amax | tt (m each) |
@@ -267,7 +267,7 @@ class JointPID(Controller):
     kind = CommandKind.TORQUE
     step = staticmethod(joint_pid_step)
 
-    def __init__(self, config: JointPIDConfig | dict, robot) -> None:  # noqa: ANN001
+    def __init__(self, config: JointPIDConfig | dict, robot) -> None:
         super().__init__(config, robot)
         # the command kind depends on the config (instance attribute shadows the class one)
         self.kind = (CommandKind.MOTOR_ANGLE if self.config.output == "servo"

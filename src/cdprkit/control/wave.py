@@ -20,10 +20,14 @@ Joint-space PD on the lengths (eq. 13), as a motor torque (positive reels in)::
 ``ff tau_d`` (``force_feedforward``, default true) is the static torque of the desired tension,
 so the PD only corrects; without it the admittance integrator builds the holding force up.
 ``L`` and ``L_dot`` are the measured cable lengths and speeds (encoders). Command kind:
-TORQUE. State: ``L_tau`` (m,), forward Euler.
+TORQUE. State: ``L_tau`` (m,), forward Euler, and a flag (1,): on the first step after a
+reset ``L_tau = L_d - L`` (the shift starts at the measured lengths, as after homing, so a
+kinematic model error gives no initial jump).
 
 Defaults are tuned for the library robot ``arascam`` (4.5 kg, drum 3 cm): Kp = 400 N/m,
-Kv = 60 N s/m, Kp_l = 4000 N/m, Kv_l = 200 N s/m, Y = 0.005 m/(N s).
+Kv = 60 N s/m, Kp_l = 1000 N/m, Kv_l = 100 N s/m, Y = 0.005 m/(N s). On the ``rigid_winch``
+plant the measured tension follows the torque algebraically and the force loop gain is about
+``Y Kp_l`` (1/s): with ``Kp_l = 4000`` it oscillates into slack; keep ``Y Kp_l`` near 5 1/s.
 """
 
 from __future__ import annotations
@@ -42,7 +46,7 @@ from .computed_torque import nonneg_gain
 
 
 class WaveConfig(ControllerConfig):
-    """``controller: {type: wave, kp: 400, kv: 60, kp_length: 4000, kv_length: 200,
+    """``controller: {type: wave, kp: 400, kv: 60, kp_length: 1000, kv_length: 100,
     admittance: 0.005}``.
 
     kp, kv : outer PD (N/m, N s/m; per DOF). feedforward : reference acceleration term.
@@ -57,8 +61,8 @@ class WaveConfig(ControllerConfig):
     kv: float | list[float] = 60.0
     feedforward: bool = False
     pretension: float | list[float] | None = None
-    kp_length: float | list[float] = 4000.0
-    kv_length: float | list[float] = 200.0
+    kp_length: float | list[float] = 1000.0
+    kv_length: float | list[float] = 100.0
     admittance: float | list[float] = Field(0.005, description="Y, m/(N s)")
     force_feedforward: bool = True
     u_min: float | list[float] | None = None
@@ -66,7 +70,7 @@ class WaveConfig(ControllerConfig):
 
 
 @njit(cache=True)
-def wave_step(t, dt, meas, ref, params, state, rob, ws, out):  # noqa: ANN001, ANN201
+def wave_step(t, dt, meas, ref, params, state, rob, ws, out):
     """Eqs. (13)-(17); aux ``[icf_status, |e|, max |L_tau|]``.
 
     ``params = [kp | kv (n) | tlo | thi | kpl | kvl | Y | u_min | u_max (m) | ff | fff]``.
@@ -111,6 +115,12 @@ def wave_step(t, dt, meas, ref, params, state, rob, ws, out):  # noqa: ANN001, A
     L = meas[3 * n:3 * n + m]
     Ldot = meas[3 * n + m:3 * n + 2 * m]
     tau = meas[3 * n + 2 * m:3 * n + 3 * m]
+    if state[m] < 0.5:
+        # first step after a reset: start the shift at the measured lengths (no jump from a
+        # kinematic model error, as after homing)
+        for i in range(m):
+            state[i] = Ld[i] - L[i]
+        state[m] = 1.0
     lmax = 0.0
     for i in range(m):
         kpl = params[b + 2 * m + i]
@@ -147,7 +157,7 @@ class WaveBased(Controller):
         cfg = self.config
         tlo, thi = pretension_bounds(rb, cfg.pretension)
         lo, hi = torque_limits(rb, cfg.u_min, cfg.u_max)
-        self.n_state = m
+        self.n_state = m + 1
         self.workspace_size = 6 * m + n * m + 2 * n + 15 + outer_ws_size(n, m)
         self.aux_names = ("icf_status", "error_norm", "length_shift_max")
         return np.concatenate([nonneg_gain(cfg.kp, n, "kp"), nonneg_gain(cfg.kv, n, "kv"),

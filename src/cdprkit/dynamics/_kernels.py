@@ -25,7 +25,11 @@ of that evaluation.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.core import cgutils
+from numba.core.imputils import impl_ret_borrowed
+from numba.extending import intrinsic
+from numba.np.arrayobj import make_array, populate_array
 
 from ..kinematics import _kernels as _kin
 from ..kinematics._kernels import _column, pose_to_frame
@@ -34,6 +38,37 @@ from ..kinematics._kernels import _column, pose_to_frame
 # non-inlined numba call with array arguments costs ~30 ns of reference counting)
 cable_one = njit(inline="always")(_kin.cable_one.py_func)
 _cholesky_solve = njit(inline="always")(_kin._cholesky_solve.py_func)
+
+
+@intrinsic
+def view2d(typingctx, a, rows, cols):
+    """``view2d(a, rows, cols)``: a C-contiguous (rows, cols) view of the 1-D contiguous
+    array ``a`` (``a[:rows * cols].reshape((rows, cols))`` without the cost).
+
+    numba's ``reshape`` calls a C helper (~20-50 ns per call, it cannot be optimised away);
+    this builds the array struct directly (no call, no allocation). The caller guarantees
+    ``rows * cols <= a.shape[0]`` (no check).
+    """
+    if not (isinstance(a, types.Array) and a.ndim == 1 and a.layout == "C"):
+        return None
+    if not (isinstance(rows, types.Integer) and isinstance(cols, types.Integer)):
+        return None
+    rt = types.Array(a.dtype, 2, "C")
+    sig = rt(a, rows, cols)
+
+    def codegen(context, builder, sig, args):
+        src = make_array(sig.args[0])(context, builder, args[0])
+        dst = make_array(rt)(context, builder)
+        nr = context.cast(builder, args[1], sig.args[1], types.intp)
+        nc = context.cast(builder, args[2], sig.args[2], types.intp)
+        isz = context.get_constant(types.intp,
+                                   context.get_abi_sizeof(context.get_data_type(a.dtype)))
+        populate_array(dst, data=src.data, shape=cgutils.pack_array(builder, [nr, nc]),
+                       strides=cgutils.pack_array(builder, [builder.mul(nc, isz), isz]),
+                       itemsize=src.itemsize, meminfo=src.meminfo, parent=src.parent)
+        return impl_ret_borrowed(context, builder, rt, dst._getvalue())
+
+    return sig, codegen
 
 
 @njit(cache=True, inline="always")
@@ -65,7 +100,7 @@ def state_size(n: int, m: int, plant: int, servo: bool) -> int:
 
 def plant_ws_size(n: int, m: int) -> int:
     """Length of the scratch :func:`rhs_into` needs."""
-    return 12 * m + 2 * n * m + 2 * n * n + 6 * n + 48
+    return 12 * m + 2 * n * m + 3 * n * n + 6 * n + 48
 
 
 @njit(cache=True, inline="always")
@@ -83,11 +118,11 @@ def _views(ws: np.ndarray, n: int, m: int):
     o += m
     lvp = ws[o:o + m]
     o += m
-    U = ws[o:o + 3 * m].reshape((m, 3))
+    U = view2d(ws[o:o + 3 * m], m, 3)
     o += 3 * m
-    W = ws[o:o + n * m].reshape((n, m))
+    W = view2d(ws[o:o + n * m], n, m)
     o += n * m
-    A = ws[o:o + n * n].reshape((n, n))
+    A = view2d(ws[o:o + n * n], n, n)
     o += n * n
     b = ws[o:o + n]
     o += n
@@ -99,7 +134,7 @@ def _views(ws: np.ndarray, n: int, m: int):
     o += n
     p = ws[o:o + 3]
     o += 3
-    R = ws[o:o + 9].reshape((3, 3))
+    R = view2d(ws[o:o + 9], 3, 3)
     o += 9
     bw = ws[o:o + 3]
     o += 3
@@ -108,7 +143,9 @@ def _views(ws: np.ndarray, n: int, m: int):
     q2 = ws[o:o + n]
     o += n
     ntmp = ws[o:o + n]
-    return L, ld, t, tau, slack, lvp, U, W, A, b, acc, qd, h, p, R, bw, sc, q2, ntmp
+    o += n
+    A0 = view2d(ws[o:o + n * n], n, n)
+    return L, ld, t, tau, slack, lvp, U, W, A, b, acc, qd, h, p, R, bw, sc, q2, ntmp, A0
 
 
 # --------------------------------------------------------------------------- platform
@@ -293,7 +330,7 @@ def cable_state_into(motion: int, q: np.ndarray, nu: np.ndarray, geom: np.ndarra
     n = q.shape[0]
     m = geom.shape[0]
     (L, ld, _t, _tau, _slack, lvp, U, W, _A, _b, _acc, qd, _h, p, R, bw, sc, q2,
-     _ntmp) = _views(ws, n, m)
+     _ntmp, _A0) = _views(ws, n, m)
     ik_into(motion, q, geom, L, U, W, p, R, bw)
     for i in range(m):
         s = 0.0
@@ -340,7 +377,7 @@ def cable_state_into(motion: int, q: np.ndarray, nu: np.ndarray, geom: np.ndarra
             lvp[i] = (BB - uB * uB) / L[i] - centr
         else:
             p2 = sc[0:3]
-            R2 = sc[3:12].reshape((3, 3))
+            R2 = view2d(sc[3:12], 3, 3)
             u2v = sc[12:15]
             u3v = sc[15:18]
             bw2 = sc[18:21]
@@ -382,7 +419,7 @@ def _servo_torque(pc: np.ndarray, sp: float, ang: float, spd: float, z: float) -
 
 @njit(cache=True)
 def _rhs(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
-             pc: np.ndarray, xdot: np.ndarray, ws: np.ndarray) -> None:
+         pc: np.ndarray, xdot: np.ndarray, ws: np.ndarray, kin_ready: bool) -> None:
     """Time derivative ``xdot`` of the plant state under command ``cmd`` (m,) (held).
 
     Parameters
@@ -394,6 +431,9 @@ def _rhs(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
     rob : packed robot (``cdprkit.control.base.pack_robot``), the true plant.
     pc : plant config (module docstring). ws : (plant_ws_size(n, m),) scratch; holds the
         cable signals of this evaluation on return.
+    kin_ready : the command-independent part (IK, cable speeds and velocity products, mass
+        matrix, bias wrench) is already in ``ws`` from an evaluation at the same ``x`` (the
+        loop measures ``x_k`` and then evaluates ``k1`` there under the new command).
 
     Notes
     -----
@@ -427,10 +467,10 @@ def _rhs(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
     kind = int(pc[1])
     mass = rob[3]
     com = rob[4:7]
-    inertia = rob[7:16].reshape((3, 3))
+    inertia = view2d(rob[7:16], 3, 3)
     grav = rob[16:19]
     o = 19 + 16 * m
-    geom = rob[19:o].reshape((m, 16))
+    geom = view2d(rob[19:o], m, 16)
     rd = rob[o:o + m]
     Jw = rob[o + m:o + 2 * m]
     Cw = rob[o + 2 * m:o + 3 * m]
@@ -441,8 +481,14 @@ def _rhs(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
     q = x[0:n]
     nu = x[n:2 * n]
     (L, ld, t, tau, slack, lvp, _U, W, A, b, acc, _qd, h, _p, R, _bw, _sc, _q2,
-     _ntmp) = _views(ws, n, m)
-    cable_state_into(motion, q, nu, geom, ws, plant == RIGID_WINCH)
+     _ntmp, A0) = _views(ws, n, m)
+    if not kin_ready:
+        cable_state_into(motion, q, nu, geom, ws, plant == RIGID_WINCH)
+        platform_mass_into(motion, R, mass, com, inertia, A0)
+        platform_bias_into(motion, R, mass, com, inertia, grav, nu, h)
+    for a in range(n):
+        for c in range(n):
+            A[a, c] = A0[a, c]
     so = 2 * n + (2 * m if plant == ELASTIC else 0)
     # motor torques
     for i in range(m):
@@ -461,8 +507,6 @@ def _rhs(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
             e = sp - gr[i] * th
             tau[i] = _servo_torque(pc, sp, gr[i] * th, gr[i] * thd, x[so + i])
             xdot[so + i] = e
-    platform_mass_into(motion, R, mass, com, inertia, A)
-    platform_bias_into(motion, R, mass, com, inertia, grav, nu, h)
     for a in range(n):
         b[a] = wext[a] - h[a]
     if plant == RIGID:
@@ -531,7 +575,15 @@ def _rhs(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
 def rhs_into(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
              pc: np.ndarray, xdot: np.ndarray, ws: np.ndarray) -> None:
     """Time derivative of the plant state (see :func:`_rhs` for the equations)."""
-    _rhs(x, cmd, wext, rob, pc, xdot, ws)
+    _rhs(x, cmd, wext, rob, pc, xdot, ws, False)
+
+
+@njit(cache=True)
+def rhs_reuse_into(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
+                   pc: np.ndarray, xdot: np.ndarray, ws: np.ndarray) -> None:
+    """:func:`rhs_into` at the ``x`` of the previous evaluation into the same ``ws`` (only
+    the command changed): reuses its IK, mass matrix and bias wrench. Same numbers."""
+    _rhs(x, cmd, wext, rob, pc, xdot, ws, True)
 
 
 # --------------------------------------------------------------------------- integrators
@@ -564,7 +616,7 @@ def rk4_step(x: np.ndarray, h: float, cmd: np.ndarray, wext: np.ndarray, rob: np
             kp = iws[(stage - 1) * S:stage * S]
             for j in range(S):
                 xt[j] = x[j] + c * kp[j]
-        _rhs(xt, cmd, wext, rob, pc, k, ws)
+        _rhs(xt, cmd, wext, rob, pc, k, ws, False)
     for j in range(S):
         x[j] += h / 6.0 * (iws[j] + 2.0 * iws[S + j] + 2.0 * iws[2 * S + j] + iws[3 * S + j])
 
@@ -583,7 +635,7 @@ def semi_implicit_euler_step(x: np.ndarray, h: float, cmd: np.ndarray, wext: np.
     m = int(rob[2])
     k1 = iws[0:S]
     if not k1_ready:
-        _rhs(x, cmd, wext, rob, pc, k1, ws)
+        _rhs(x, cmd, wext, rob, pc, k1, ws, False)
     elastic = int(pc[0]) == ELASTIC
     for a in range(n):
         x[n + a] += h * k1[n + a]

@@ -17,9 +17,9 @@ tmax_steps, tmin_steps, nonfinite_cmd, rows] | previous slack flags (m)``.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import njit, prange, types
 
-from ..dynamics._kernels import ELASTIC, integrate, rhs_into
+from ..dynamics._kernels import ELASTIC, integrate, rhs_into, rhs_reuse_into
 
 STATUS_SIZE = 8
 OK = 0
@@ -32,6 +32,20 @@ REASONS = ("completed", "non-finite state", "platform left the bounds", "cable l
            "non-finite command", "interrupted")
 
 N_SENSOR_HEAD = 11  # 8 noise stds, quantize, delay, lengths_from_encoders
+
+
+# ----------------------------------------------------------------------------- step type
+_A1 = types.Array(types.float64, 1, "C")
+_A2 = types.Array(types.float64, 2, "C")
+_A3 = types.Array(types.float64, 3, "C")
+_U1 = types.Array(types.uint64, 1, "C")
+_I = types.int64
+_F = types.float64
+#: the controller step ``step(t, dt, meas, ref, params, state, rob, ws, out) -> None`` as a
+#: numba first-class function type: the loops below take the step as a function pointer, so
+#: one compiled (and disk-cached) loop serves every controller; no per-controller compile.
+STEP_SIG = types.void(_F, _F, _A1, _A1, _A1, _A1, _A1, _A1, _A1)
+STEP_TYPE = types.FunctionType(STEP_SIG)
 
 
 def record_cols(n: int, m: int, n_aux: int) -> int:
@@ -176,7 +190,7 @@ def post_step(k: int, row: int, t: float, dt: float, nsub: int, method: int, x: 
             status[1] = k
             return BAD_COMMAND
         cmd_prev[i] = out[i]
-    rhs_into(x, out, wext, rob_p, pc, iws[0:S], pws)
+    rhs_reuse_into(x, out, wext, rob_p, pc, iws[0:S], pws)  # x_k was measured by pre_step
     o = 19 + 16 * m
     rd = rob_p[o:o + m]
     gr = rob_p[o + 3 * m:o + 4 * m]
@@ -224,14 +238,19 @@ def post_step(k: int, row: int, t: float, dt: float, nsub: int, method: int, x: 
     return OK
 
 
-@njit
-def run_steps(step, k0: int, k1: int, dt: float, nsub: int, method: int, rec_every: int,
-              x, cstate, params, rob_p, rob_c, pc, sc, refs, wext, cmd_prev, out, mt, meas,
-              mbuf, rng, cws, pws, iws, bounds, rec, status) -> int:
+_RUN_SIG = _I(STEP_TYPE, _I, _I, _F, _I, _I, _I, _A1, _A1, _A1, _A1, _A1, _A1, _A1, _A2, _A2,
+              _A1, _A1, _A1, _A1, _A2, _U1, _A1, _A1, _A1, _A2, _A2, _A1)
+_BATCH_SIG = types.void(STEP_TYPE, _I, _F, _I, _I, _I, _A2, _A2, _A2, _A2, _A2, _A1, _A2, _A2,
+                        _A3, _U1, _A2, _I, _I, _I, _I, _A3, _A2)
+
+
+def _run_steps(step, k0: int, k1: int, dt: float, nsub: int, method: int, rec_every: int,
+               x, cstate, params, rob_p, rob_c, pc, sc, refs, wext, cmd_prev, out, mt, meas,
+               mbuf, rng, cws, pws, iws, bounds, rec, status) -> int:
     """The compiled loop over control periods ``k0 <= k < k1`` (row ``(k - k0) // rec_every``).
 
-    ``step`` is the controller's numba step function (the loop is specialised on it).
-    Returns the stop reason (0 when all periods ran).
+    ``step`` is the controller's numba step function. Returns the stop reason (0 when all
+    periods ran).
     """
     for k in range(k0, k1):
         code = pre_step(k, x, cmd_prev, wext[k], rob_p, rob_c, pc, sc, pws, iws, mt, rng,
@@ -248,11 +267,21 @@ def run_steps(step, k0: int, k1: int, dt: float, nsub: int, method: int, rec_eve
     return OK
 
 
-@njit(parallel=True)
+#: the loop with the step as a function pointer (:data:`STEP_TYPE`): compiled once, cached on
+#: disk, shared by every controller (a fresh process loads it instead of compiling)
+run_steps = njit(_RUN_SIG, cache=True)(_run_steps)
+#: the loop specialised on the step dispatcher (the step a compile-time constant): compiled
+#: per step function and per process (numba cannot cache it); only for numba steps that do
+#: not compile to STEP_SIG
+run_steps_specialised = njit(_run_steps)
+
+
+@njit(_BATCH_SIG, cache=True, parallel=True)
 def run_batch(step, K: int, dt: float, nsub: int, method: int, rec_every: int, X, CS, P,
               ROBP, ROBC, pc, SC, refs, WEXT, RNG, bounds, n_meas: int, n_out: int,
               cws_size: int, pws_size: int, REC, STATUS) -> None:
-    """``N`` independent runs in parallel (variant ``j`` = row ``j`` of every batched input)."""
+    """``N`` independent runs in parallel (variant ``j`` = row ``j`` of every batched input);
+    scratch allocated once per variant. ``step`` as in :data:`run_steps`."""
     N = X.shape[0]
     S = X.shape[1]
     for j in prange(N):
@@ -269,3 +298,36 @@ def run_batch(step, K: int, dt: float, nsub: int, method: int, rec_every: int, X
         run_steps(step, 0, K, dt, nsub, method, rec_every, X[j], CS[j], P[j], ROBP[j],
                   ROBC[j], pc, SC[j], refs, WEXT[j], cmd_prev, out, mt, meas, mbuf, rng, cws,
                   pws, iws, bounds, REC[j], STATUS[j])
+
+
+@njit(parallel=True)
+def run_batch_specialised(step, K: int, dt: float, nsub: int, method: int, rec_every: int, X,
+                          CS, P, ROBP, ROBC, pc, SC, refs, WEXT, RNG, bounds, n_meas: int,
+                          n_out: int, cws_size: int, pws_size: int, REC, STATUS) -> None:
+    """:func:`run_batch` specialised on the step (see :data:`run_steps_specialised`)."""
+    N = X.shape[0]
+    S = X.shape[1]
+    for j in prange(N):
+        D = int(SC[j, 9])
+        cmd_prev = np.zeros(n_out)
+        out = np.zeros(n_out)
+        mt = np.zeros(n_meas)
+        meas = np.zeros(n_meas)
+        mbuf = np.zeros((D + 1, n_meas))
+        cws = np.zeros(cws_size)
+        pws = np.zeros(pws_size)
+        iws = np.zeros(5 * S)
+        rng = RNG[j:j + 1]
+        run_steps_specialised(step, 0, K, dt, nsub, method, rec_every, X[j], CS[j], P[j],
+                              ROBP[j], ROBC[j], pc, SC[j], refs, WEXT[j], cmd_prev, out, mt,
+                              meas, mbuf, rng, cws, pws, iws, bounds, REC[j], STATUS[j])
+
+
+def step_pointer_ok(step) -> bool:
+    """True when the numba ``step`` compiles to :data:`STEP_SIG` (so the cached
+    function-pointer loops can call it); compiles it for that signature if needed."""
+    try:
+        step.compile(STEP_SIG.args)
+    except Exception:  # a step written for other types: use the specialised loops
+        return False
+    return True

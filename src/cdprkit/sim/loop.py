@@ -1,7 +1,9 @@
 """``simulate``: the closed loop plant <-> sensors <-> controller <-> reference -> :class:`Run`.
 
-The loop body is compiled (:mod:`cdprkit.sim._loop`) and specialised on the controller's
-numba step function; a controller whose ``step`` is a plain Python callable runs on a Python
+The loop body is compiled (:mod:`cdprkit.sim._loop`) once and cached on disk; it calls the
+controller's numba step function through a function pointer, so a new process or a new
+controller type costs no loop compilation (a step that does not compile to the standard
+signature falls back to a loop specialised on it); a controller whose ``step`` is a plain Python callable runs on a Python
 loop that calls the same compiled plant, sensor and recording kernels, so it gives the same
 run. Runs advance in chunks so that a caller can stream rows to disk (``on_chunk``) and show
 progress; an interrupt (Ctrl-C) ends the run after the current chunk with reason
@@ -260,6 +262,8 @@ def run_prepared(p: Prepared, *, compiled: bool | None = None, chunk_steps: int 
     pws = np.zeros(DK.plant_ws_size(n, m))
     iws = np.zeros(DK.integrator_ws_size(S))
     status = np.zeros(L.STATUS_SIZE + m)
+    if use_c:
+        loop_fn = L.run_steps if L.step_pointer_ok(step) else L.run_steps_specialised
     ncol = len(p.columns)
     parts: list[np.ndarray] = []
     k0 = 0
@@ -271,7 +275,7 @@ def run_prepared(p: Prepared, *, compiled: bool | None = None, chunk_steps: int 
         status[7] = 0
         try:
             if use_c:
-                code = L.run_steps(step, k0, k1, p.dt, p.nsub, p.method, 1, x, cst, p.params,
+                code = loop_fn(step, k0, k1, p.dt, p.nsub, p.method, 1, x, cst, p.params,
                                    p.rob_p, p.rob_c, p.pc, p.sc, p.refs, p.wext, cmd_prev, out,
                                    mt, meas, mbuf, rng, cws, pws, iws, p.bounds, rec, status)
             else:
@@ -353,8 +357,9 @@ def simulate_batch(variants: Sequence[Scenario | dict[str, Any] | Prepared], *,
     STATUS = np.zeros((N, L.STATUS_SIZE + m))
     RNG = np.array([_seed_word(q.seed) for q in preps], dtype=np.uint64)
     X = stack("x0")
-    L.run_batch(step, p0.K, p0.dt, p0.nsub, p0.method, record_every, X, stack("cstate0"),
-                stack("params"), stack("rob_p"), stack("rob_c"), p0.pc, SC, p0.refs,
+    batch_fn = L.run_batch if L.step_pointer_ok(step) else L.run_batch_specialised
+    batch_fn(step, p0.K, p0.dt, p0.nsub, p0.method, record_every, X, stack("cstate0"),
+             stack("params"), stack("rob_p"), stack("rob_c"), p0.pc, SC, p0.refs,
                 stack("wext"), RNG, p0.bounds, meas_size(p0.robot.n_dof, m), p0.n_out,
                 max(int(p0.controller.workspace_size), 1), DK.plant_ws_size(p0.robot.n_dof, m),
                 REC, STATUS)

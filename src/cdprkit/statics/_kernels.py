@@ -818,6 +818,35 @@ def pose_workspace_size(n: int, m: int) -> int:
     return max(icf_workspace_size(n, m), margin_workspace_size(n, m))
 
 
+@njit(cache=True)
+def _workspace_range(motion: int, Q: np.ndarray, geom: np.ndarray, t_min: np.ndarray,
+                     t_max: np.ndarray, mass: float, com: np.ndarray, g: np.ndarray,
+                     wc: np.ndarray, fh: np.ndarray, use_gravity: bool, criterion: int,
+                     method: int, out: np.ndarray, start: int, stop: int) -> None:
+    """Margins of the poses ``Q[start:stop]`` with one set of scratch arrays."""
+    m = geom.shape[0]
+    n = Q.shape[1]
+    d1 = max(m - n, 1)
+    size = max(n * n + 3 * n + 2 * m,
+               n * n + 4 * n + n * m + m * m + m * d1 + (d1 + 1) * (d1 + 1) + 8)
+    L = np.empty(m)
+    U = np.empty((m, 3))
+    W = np.empty((n, m))
+    p = np.empty(3)
+    R = np.empty((3, 3))
+    bw = np.empty(3)
+    fc = np.empty(n)
+    f = np.empty(n)
+    t = np.empty(m)
+    ws = np.empty(size)
+    idx = np.empty(m + 1, dtype=np.int64)
+    piv = np.empty(m + 1, dtype=np.int64)
+    for k in range(start, stop):
+        out[k] = _pose_criterion(motion, Q[k], geom, t_min, t_max, mass, com, g, wc, fh,
+                                 use_gravity, criterion, method, L, U, W, p, R, bw, fc, f,
+                                 t, ws, idx, piv)
+
+
 @njit(cache=True, parallel=True)
 def workspace_batch(motion: int, Q: np.ndarray, geom: np.ndarray, t_min: np.ndarray,
                     t_max: np.ndarray, mass: float, com: np.ndarray, g: np.ndarray,
@@ -831,27 +860,18 @@ def workspace_batch(motion: int, Q: np.ndarray, geom: np.ndarray, t_min: np.ndar
     ``out`` is nan for a singular pose (zero cable length).
     """
     N = Q.shape[0]
-    m = geom.shape[0]
-    n = Q.shape[1]
-    d1 = max(m - n, 1)
-    size = max(n * n + 3 * n + 2 * m,
-               n * n + 4 * n + n * m + m * m + m * d1 + (d1 + 1) * (d1 + 1) + 8)
     nthreads = 64
     chunk = (N + nthreads - 1) // nthreads
     for c in prange(nthreads):
-        L = np.empty(m)
-        U = np.empty((m, 3))
-        W = np.empty((n, m))
-        p = np.empty(3)
-        R = np.empty((3, 3))
-        bw = np.empty(3)
-        fc = np.empty(n)
-        f = np.empty(n)
-        t = np.empty(m)
-        ws = np.empty(size)
-        idx = np.empty(m + 1, dtype=np.int64)
-        piv = np.empty(m + 1, dtype=np.int64)
-        for k in range(c * chunk, min(N, (c + 1) * chunk)):
-            out[k] = _pose_criterion(motion, Q[k], geom, t_min, t_max, mass, com, g, wc, fh,
-                                     use_gravity, criterion, method, L, U, W, p, R, bw, fc, f,
-                                     t, ws, idx, piv)
+        _workspace_range(motion, Q, geom, t_min, t_max, mass, com, g, wc, fh, use_gravity,
+                         criterion, method, out, c * chunk, min(N, (c + 1) * chunk))
+
+
+@njit(cache=True)
+def workspace_serial(motion: int, Q: np.ndarray, geom: np.ndarray, t_min: np.ndarray,
+                     t_max: np.ndarray, mass: float, com: np.ndarray, g: np.ndarray,
+                     wc: np.ndarray, fh: np.ndarray, use_gravity: bool, criterion: int,
+                     method: int, out: np.ndarray) -> None:
+    """Serial twin of :func:`workspace_batch` for small batches (no thread start-up)."""
+    _workspace_range(motion, Q, geom, t_min, t_max, mass, com, g, wc, fh, use_gravity,
+                     criterion, method, out, 0, Q.shape[0])

@@ -45,7 +45,8 @@ from .tensions import _as_wrench, tension_limits
 CRITERIA = ("static", "wrench-feasible", "wrench-closure")
 WORKSPACE_METHODS = ("exact", "closed-form")
 MAX_POINTS = 50_000_000
-CHUNK = 1 << 18
+CHUNK = 1 << 16
+PARALLEL_THRESHOLD = 512  # poses; below this the serial kernel avoids thread start-up
 _CRIT = {"static": K.CRIT_STATIC, "wrench-feasible": K.CRIT_WRENCH_FEASIBLE,
          "wrench-closure": K.CRIT_WRENCH_CLOSURE}
 _METH = {"exact": K.METHOD_EXACT, "closed-form": K.METHOD_CLOSED_FORM}
@@ -256,7 +257,8 @@ def _evaluate(robot: Robot, get: Callable[[int, int], np.ndarray], N: int, crite
     geom = np.ascontiguousarray(robot.geom)
     for s in range(0, N, max(1, chunk)):
         e = min(N, s + chunk)
-        K.workspace_batch(robot.motion.code, np.ascontiguousarray(get(s, e)), geom, lo, hi,
+        kern = K.workspace_batch if e - s >= PARALLEL_THRESHOLD else K.workspace_serial
+        kern(robot.motion.code, np.ascontiguousarray(get(s, e)), geom, lo, hi,
                           float(robot.mass), com, g, wc, fh, bool(gravity), _CRIT[criterion],
                           _METH[method], out[s:e])
         if progress is not None:

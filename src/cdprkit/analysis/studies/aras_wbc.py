@@ -29,12 +29,12 @@ import numpy as np
 from .common import (
     Figure,
     StudyResult,
+    check_run,
     finite_rows,
     jerk_rms,
     png,
     position_axes,
     pyplot,
-    simulate_checked,
     slack_events,
     tensions,
     tracking_row,
@@ -52,12 +52,31 @@ ANCHOR_SCALE = 1.03  #: the controller's anchor coordinates are 3 % too large ..
 ANCHOR_STD = 0.03  #: m ... and each coordinate is off by N(0, 3 cm)
 MODEL_SEED = 4
 TENSION_NOISE = 0.5  #: N, std of the force-sensor noise
+#: N s, axial cable damping added to the library arascam (which has none): with undamped
+#: elastic cables the torque-driven drum and the cable form a lossless spring-inertia pair
+#: and the cascade's force loop diverges (slack, kN tensions); 500 N s is about 2 % of the
+#: critical damping of that mode
+CABLE_DAMPING = 500.0
 
-#: the two controllers compared (registered type names; gains of the implementations'
-#: defaults unless given here, since the paper lists none)
+
+def study_robot() -> Any:
+    """``arascam`` with the axial cable damping ``CABLE_DAMPING``."""
+    from ...model import RobotSpec, compile_robot, load_spec
+
+    data = load_spec("arascam").model_dump(mode="json")
+    for c in data["cables"]:
+        c["damping"] = CABLE_DAMPING
+    return compile_robot(RobotSpec.model_validate(data))
+
+#: the two controllers compared: the same outer pose PD (Kp = 400 N/m, Kv = 60 N s/m) and
+#: force distribution; cascade: inner force PI (Kp_t = 0.5, Ki_t = 20 1/s); wave: admittance
+#: Y = 0.005 m/(N s) and a length PD (1000 N/m, 100 N s/m). The paper lists no gains; these
+#: are the implementations' defaults, tuned for arascam.
 CONTROLLERS: dict[str, dict[str, Any]] = {
-    "cascade": {"type": "cartesian_pd", "kp": 100.0, "kd": 20.0},
-    "wave": {"type": "cartesian_pd", "kp": 50.0, "kd": 14.0},
+    "cascade": {"type": "cascade", "kp": 400.0, "kv": 60.0, "kp_force": 0.5,
+                "ki_force": 20.0},
+    "wave": {"type": "wave", "kp": 400.0, "kv": 60.0, "kp_length": 1000.0,
+             "kv_length": 100.0, "admittance": 0.005},
 }
 
 PAPER_ROWS = [
@@ -97,7 +116,7 @@ def desired_lengths(sc: dict[str, Any], run: Any) -> np.ndarray:
     from ...kinematics._kernels import ik_batch
     from ...sim import prepare
 
-    p = prepare(sc)
+    p = prepare(sc, robot=study_robot())
     robot = p.robot
     m, n = robot.n_cables, robot.n_dof
     geom = np.ascontiguousarray(p.rob_c[19:19 + 16 * m].reshape(m, 16))
@@ -123,18 +142,19 @@ def desired_tensions(run: Any, robot: Any) -> np.ndarray | None:
 
 def run(quick: bool = False) -> StudyResult:
     """Run the study (``quick``: the first ``QUICK_DURATION`` s of the circle)."""
-    from ...model import load_robot
+    from ...sim import simulate
 
     t0 = time.perf_counter()
     duration = QUICK_DURATION if quick else PERIOD
-    robot = load_robot("arascam")
+    robot = study_robot()
     axes = position_axes(robot)
     runs: dict[str, Any] = {}
     scs: dict[str, dict[str, Any]] = {}
     rows: list[dict[str, Any]] = []
     for name, cfg in CONTROLLERS.items():
         sc = scenario(cfg, duration)
-        r = simulate_checked(sc)
+        r = simulate(sc, robot=robot)
+        check_run(r, sc["name"])
         runs[name], scs[name] = r, sc
         tr = tracking_row(r, axes)
         T = tensions(r, robot)
@@ -146,7 +166,8 @@ def run(quick: bool = False) -> StudyResult:
                      **{f"rms_{a}": tr[f"rms_{a}"] for a in axes},
                      **{f"max_{a}": tr[f"max_{a}"] for a in axes}})
     finite_rows(rows, NAME)
-    settings = {"robot": "arascam", "plant": "elastic, rk4, substeps auto",
+    settings = {"robot": f"arascam with cable damping {CABLE_DAMPING:g} N s",
+                "plant": "elastic, rk4, substeps auto",
                 "control_rate_hz": RATE, "duration_s": duration,
                 "trajectory": scs[next(iter(scs))]["trajectory"],
                 "model_errors": scs[next(iter(scs))]["model_errors"],
@@ -196,6 +217,13 @@ def comparison_text(rows: list[dict[str, Any]], quick: bool) -> list[str]:
         "- The circle's centre, radius and lap time are read off Figs. 6 and 10; the robot is "
         "a point mass with point cable exits and straight elastic cables (EA = 1e5 N): no "
         "sag, no pulley geometry, no camera-gimbal swing, which the real ARAS-CAM has.\n"
+        "- The library arascam has undamped cables; we add 500 N s of axial damping "
+        "(about 2 % of critical): without it the torque-driven drums and elastic cables form "
+        "lossless spring-inertia pairs and the cascade's force loop diverges into slack "
+        "cables and kN tensions, while the wave controller (length feedback) stays stable.\n"
+        "- Our cascade measures the true pose (as with an external tracker); in the paper "
+        "it is computed by forward kinematics with the wrong parameters, which would add a "
+        "pose bias to the cascade only.\n"
         "- The experiment is measured with the robot's own sensors; we report the true "
         "(simulated) pose error, which the robot could not measure under kinematic errors.")
     return out

@@ -297,7 +297,7 @@ def render_html(res: StudyResult) -> str:
         f"<figure><img alt='{html.escape(f.name)}' src='data:image/png;base64,"
         f"{base64.b64encode(f.png).decode()}'><figcaption>{html.escape(f.caption)}"
         "</figcaption></figure>" for f in res.figures)
-    settings = html.escape(json.dumps(res.settings, indent=1))
+    settings = html.escape(json.dumps(jsonable(res.settings), indent=1))
     mode = "quick (reduced, for CI)" if res.quick else "full"
     return f"""<!DOCTYPE html>
 <html><head><meta charset="utf-8"><title>{html.escape(res.title)}</title>

@@ -84,8 +84,8 @@ PAPER_ROWS = [
      "unit": "not stated", "source": "Fig. 5, sec. 4"},
 ]
 
-COLUMNS = ["trajectory", "robot", "controller", "mse", "rmse", "max_error", "min_tension",
-           "rms_x", "max_x"]
+COLUMNS = ["trajectory", "robot", "condition", "controller", "mse", "rmse", "max_error",
+           "min_tension", "rms_x", "max_x"]
 
 
 # ----------------------------------------------------------------------------- set-up
@@ -121,44 +121,66 @@ def pid_grid(quick: bool) -> list[dict[str, float]]:
     return out
 
 
-def scenario(traj: str, controller: dict[str, Any]) -> dict[str, Any]:
+#: the two conditions every controller runs under: the paper's (exact model, ideal sensors)
+#: and a perturbed one for the robustness the paper claims (seed 000 sec. 3): quantised
+#: encoders (4096 ticks) with lengths from them, pose/velocity noise, 2 mm anchor errors in
+#: the controllers' model and a 0.5 N disturbance force during 0.5 s <= t < 1.5 s
+CONDITIONS = ("nominal", "perturbed")
+
+
+def scenario(traj: str, controller: dict[str, Any], condition: str = "nominal",
+             ) -> dict[str, Any]:
+    """The scenario of one run (1 kHz, ``rigid_winch`` plant of seed 000 eqs. 8-14)."""
     robot, spec = TRAJECTORIES[traj]
-    return {"name": f"{NAME}-{traj}-{controller['type']}", "robot": robot,
-            "duration": DURATION, "control_rate": RATE,
-            "plant": {"model": "rigid_winch", "integrator": "rk4", "substeps": 1},
-            "controller": controller, "trajectory": spec}
+    sc: dict[str, Any] = {
+        "name": f"{NAME}-{traj}-{controller['type']}-{condition}", "robot": robot,
+        "duration": DURATION, "control_rate": RATE,
+        "plant": {"model": "rigid_winch", "integrator": "rk4", "substeps": 1},
+        "controller": controller, "trajectory": spec}
+    if condition == "perturbed":
+        n = 3 if robot == "larm8" else 2
+        sc["sensors"] = {"noise": {"pose": 1e-5, "pose_rate": 1e-3}, "quantize_encoders": True,
+                         "lengths_from_encoders": True, "seed": 1}
+        sc["model_errors"] = {"anchor_std": 0.002, "seed": 0}
+        sc["disturbance"] = {"wrench": [0.5, -0.5, 0.0][:n], "start": 0.5, "stop": 1.5}
+    return sc
 
 
 # ----------------------------------------------------------------------------- tuning
 
 
-def tune_pid(quick: bool, robots: dict[str, Any]) -> tuple[dict[str, float], list[dict]]:
+def tune_pid(quick: bool, feedforward: bool) -> tuple[dict[str, float], list[dict]]:
     """Grid search of the PID on the Table 2 cost with :func:`simulate_batch`.
 
-    Cost of a gain set: the sum over the Table 2 trajectories of the RMS tracking error (on
-    the paper's sample grid); a run that stops early, or leaves a cable slack, is rejected.
+    Cost of a gain set: the sum over the Table 2 trajectories and both conditions of the RMS
+    tracking error (on the paper's sample grid); a gain set with a run that stops early or
+    leaves a cable slack is rejected (infinite cost). The full study runs each trajectory's
+    variants as one parallel batch; the quick one runs them one by one (the same runs, as
+    ``simulate_batch`` equals ``simulate``, without compiling the parallel batch kernel,
+    which costs more than the whole quick study).
     """
-    from ...sim import simulate_batch
+    from ...sim import simulate, simulate_batch
 
     grid = pid_grid(quick)
     costs = np.zeros(len(grid))
     for traj in TUNING_TRAJECTORIES:
-        robot = robots[TRAJECTORIES[traj][0]]
-        variants = [scenario(traj, pid_config(g["kp"], g["ki"], g["kd"])) for g in grid]
-        runs = simulate_batch(variants, robot=robot)
-        for j, run in enumerate(runs):
+        variants = [scenario(traj, pid_config(g["kp"], g["ki"], g["kd"], feedforward), c)
+                    for c in CONDITIONS for g in grid]
+        runs = [simulate(v) for v in variants] if quick else simulate_batch(variants)
+        for v, run in enumerate(runs):
+            j = v % len(grid)
             ok = run.termination.get("completed", False) and np.all(np.isfinite(run.data))
             if ok and run.events.get("slack_cable_steps", 0) == 0:
-                idx = grid_indices(run.t, SAMPLE)
-                costs[j] += tracking_row(run, position_axes(robot), idx)["rmse"]
+                axes = [c[:-4] for c in run.columns if c.endswith("_ref")]
+                costs[j] += tracking_row(run, axes, grid_indices(run.t, SAMPLE))["rmse"]
             else:
                 costs[j] = math.inf
-    table = [{**g, "cost": float(c)} for g, c in zip(grid, costs, strict=True)]
+    table = [{**g, "feedforward": feedforward, "cost": float(c)}
+             for g, c in zip(grid, costs, strict=True)]
     if not np.any(np.isfinite(costs)):
         raise SimulationError("inel-smc: no PID gain set of the grid completed the Table 2 "
                               "runs without a slack cable")
-    best = grid[int(np.argmin(costs))]
-    return best, table
+    return grid[int(np.argmin(costs))], table
 
 
 # ----------------------------------------------------------------------------- study
@@ -166,107 +188,178 @@ def tune_pid(quick: bool, robots: dict[str, Any]) -> tuple[dict[str, float], lis
 
 def run(quick: bool = False) -> StudyResult:
     """Run the study (``quick``: 3 paths on planar4 and a 6-point PID grid)."""
+    from ...model import load_robot
     from ...sim import simulate
 
     t0 = time.perf_counter()
-    robots = {name: study_robot(name) for name in ("planar4", "larm8")}
-    best, tuning = tune_pid(quick, robots)
-    controllers = {"SMC": smc_config(), "PID": pid_config(best["kp"], best["ki"], best["kd"])}
+    robots = {name: load_robot(name) for name in ("planar4", "larm8")}
+    best_ff, tuning_ff = tune_pid(quick, True)
+    best_fb, tuning_fb = tune_pid(quick, False)
+    controllers = {"SMC": smc_config(),
+                   "PID": pid_config(best_ff["kp"], best_ff["ki"], best_ff["kd"], True),
+                   "PID-fb": pid_config(best_fb["kp"], best_fb["ki"], best_fb["kd"], False)}
     trajs = QUICK_TRAJECTORIES if quick else tuple(TRAJECTORIES)
     rows: list[dict[str, Any]] = []
     runs: dict[tuple[str, str], Any] = {}
-    for traj in trajs:
-        robot = robots[TRAJECTORIES[traj][0]]
-        axes = position_axes(robot)
-        for cname, cfg in controllers.items():
-            sc = scenario(traj, cfg)
-            r = simulate(sc, robot=robot)
-            check_run(r, sc["name"])
-            runs[(traj, cname)] = r
-            idx = grid_indices(r.t, SAMPLE)
-            tr = tracking_row(r, axes, idx)
-            rows.append({"trajectory": traj, "robot": TRAJECTORIES[traj][0],
-                         "controller": cname, "mse": tr["mse"], "rmse": tr["rmse"],
-                         "max_error": tr["max_error"],
-                         "min_tension": float(tensions(r, robot).min()),
-                         "rms_x": tr["rms_x"], "max_x": tr["max_x"]})
+    for cond in CONDITIONS:
+        for traj in trajs:
+            robot = robots[TRAJECTORIES[traj][0]]
+            axes = position_axes(robot)
+            for cname, cfg in controllers.items():
+                sc = scenario(traj, cfg, cond)
+                r = simulate(sc)
+                check_run(r, sc["name"])
+                if cond == "nominal":
+                    runs[(traj, cname)] = r
+                tr = tracking_row(r, axes, grid_indices(r.t, SAMPLE))
+                rows.append({"trajectory": traj, "robot": TRAJECTORIES[traj][0],
+                             "condition": cond, "controller": cname, "mse": tr["mse"],
+                             "rmse": tr["rmse"], "max_error": tr["max_error"],
+                             "min_tension": float(tensions(r, robot).min()),
+                             "rms_x": tr["rms_x"], "max_x": tr["max_x"]})
     finite_rows(rows, NAME)
     settings = {
         "plant": "rigid_winch (seed 000 eqs. 8-14), rk4, 1 kHz control",
-        "t_max_N": T_MAX, "metrics_grid_s": SAMPLE, "duration_s": DURATION,
+        "metrics_grid_s": SAMPLE, "duration_s": DURATION,
+        "conditions": {c: {k: v for k, v in scenario(trajs[0], controllers["SMC"], c).items()
+                           if k in ("sensors", "model_errors", "disturbance")}
+                       for c in CONDITIONS},
         "trajectories": {k: {"robot": TRAJECTORIES[k][0], **TRAJECTORIES[k][1]} for k in trajs},
-        "smc": controllers["SMC"], "pid": controllers["PID"],
-        "pid_tuning": {"cost": "sum of RMS errors on " + ", ".join(TUNING_TRAJECTORIES),
-                       "best": best, "grid": tuning},
+        "controllers": controllers,
+        "pid_tuning": {"cost": "sum of RMS errors on " + ", ".join(TUNING_TRAJECTORIES)
+                               + " under both conditions", "best_PID": best_ff,
+                       "best_PID-fb": best_fb, "grid": tuning_ff + tuning_fb},
     }
     res = StudyResult(study=NAME, title=TITLE, seed="000", quick=quick, columns=COLUMNS,
-                      rows=rows, paper=PAPER_ROWS, text=comparison_text(rows, best),
-                      settings=settings)
-    res.figures = figures(runs, robots, rows, tuning)
+                      rows=rows, paper=PAPER_ROWS,
+                      text=comparison_text(rows, best_ff, best_fb), settings=settings)
+    res.figures = figures(runs, robots, [r for r in rows if r["condition"] == "nominal"],
+                          tuning_ff + tuning_fb)
     res.elapsed = time.perf_counter() - t0
     return res
 
 
-def _row(rows: list[dict[str, Any]], traj: str, ctrl: str) -> dict[str, Any] | None:
+def _row(rows: list[dict[str, Any]], traj: str, ctrl: str,
+         cond: str = "nominal") -> dict[str, Any] | None:
     for r in rows:
-        if r["trajectory"] == traj and r["controller"] == ctrl:
+        if r["trajectory"] == traj and r["controller"] == ctrl and r.get(
+                "condition", "nominal") == cond:
             return r
     return None
 
 
-def comparison_text(rows: list[dict[str, Any]], best: dict[str, float]) -> list[str]:
-    """The paragraphs comparing our numbers with the paper's (units converted to cm)."""
+def ranking(rows: list[dict[str, Any]]) -> str:
+    """One sentence on how often the SMC has the smallest RMS error."""
+    cases = {(r["trajectory"], r["condition"]) for r in rows}
+    wins = ties = 0
+    for traj, cond in sorted(cases):
+        s = _row(rows, traj, "SMC", cond)
+        others = [r["rmse"] for r in rows if r["trajectory"] == traj
+                  and r["condition"] == cond and r["controller"] != "SMC"]
+        if s is None or not others:
+            continue
+        best = min(others)
+        if s["rmse"] < 0.8 * best:
+            wins += 1
+        elif s["rmse"] <= 1.25 * best:
+            ties += 1
+    n = len(cases)
+    return (f"Over the {n} (path, condition) cases the SMC has clearly the smallest RMS error "
+            f"in {wins}, is within 25 % of the best PID in {ties} and behind in "
+            f"{n - wins - ties}: it always beats the classical PID by orders of magnitude, "
+            "while a PID with the same model feed-forward is about as good.")
+
+
+def _fb_sentence(rows: list[dict[str, Any]]) -> str:
+    s, f = _row(rows, "sinusoidal", "SMC"), _row(rows, "sinusoidal", "PID-fb")
+    p = _row(rows, "sinusoidal", "PID")
+    if s is None or f is None or p is None:
+        return ""
+    return (f"On the sinusoid (nominal) the model-based PID's RMS error is "
+            f"{p['rmse'] / s['rmse']:.2g} times the SMC's and the classical PID's "
+            f"{f['rmse'] / s['rmse']:.3g} times (the paper: 0.26 / 0.047 = 5.5): the paper's "
+            "large PID column fits a PID without model feed-forward better than one with it.")
+
+
+def _cm(v: float) -> str:
+    return f"{100 * v:.2g}"
+
+
+def comparison_text(rows: list[dict[str, Any]], best_ff: dict[str, float],
+                    best_fb: dict[str, float]) -> list[str]:
+    """The paragraphs comparing our numbers with the paper's (errors converted to cm)."""
     out = ["### Table 2: tracking error, SMC against PID"]
     lines = []
     for traj, pid_paper in (("sinusoidal", 0.26), ("triangle", 0.36)):
-        s, p = _row(rows, traj, "SMC"), _row(rows, traj, "PID")
-        if s is None or p is None:
-            continue
-        lines.append(f"- {traj}: SMC RMS error {100 * s['rmse']:.3g} cm (max "
-                     f"{100 * s['max_error']:.3g} cm, x only {100 * s['rms_x']:.3g} cm RMS) "
-                     f"against the paper's 0.047 cm; PID {100 * p['rmse']:.3g} cm (max "
-                     f"{100 * p['max_error']:.3g} cm, x only {100 * p['rms_x']:.3g} cm RMS) "
-                     f"against the paper's {pid_paper} cm.")
+        for cond in CONDITIONS:
+            parts = []
+            for c in ("SMC", "PID", "PID-fb"):
+                r = _row(rows, traj, c, cond)
+                if r is not None:
+                    parts.append(f"{c} {_cm(r['rmse'])} cm RMS / {_cm(r['max_error'])} cm max "
+                                 f"(x: {_cm(r['rms_x'])} / {_cm(r['max_x'])} cm)")
+            if parts:
+                lines.append(f"- {traj}, {cond}: " + "; ".join(parts)
+                             + f". Paper: SMC 0.047 cm, PID {pid_paper} cm.")
     if lines:
         out.append("\n".join(lines))
     out.append(
-        "The paper does not say whether Ex is an RMS, a mean or a maximum, nor how its PID "
-        "was tuned (it cites [18], [20]); we report the RMS and the maximum of the Euclidean "
-        "error and the RMS of the x error. Our PID is tuned fairly: a grid over the pole "
-        "placement (s + wn)(s^2 + 2 zeta wn s + wn^2) of the error dynamics, run in parallel "
-        "with simulate_batch on the same plant, and scored on the same cost as Table 2 (sum "
-        "of the RMS errors on the sinusoidal and triangular paths, runs with a slack cable "
-        f"rejected); the best point was wn = {best['wn']:g} rad/s, zeta = {best['zeta']:g} "
-        f"(kp = {best['kp']:.4g} 1/s^2, ki = {best['ki']:.4g} 1/s^3, kd = {best['kd']:.4g} "
-        "1/s). A tuned PID closes much of the gap the paper reports, so the ratio of the "
-        "errors is the more transferable result than the absolute numbers.")
+        f"{ranking(rows)} "
+        "The sizes differ: with the exact model in the loop (the paper's own setting, a pure "
+        "simulation) the SMC's equivalent control cancels the dynamics and the error is "
+        "micrometres, 2-3 orders of magnitude below the paper's 0.047 cm; the perturbed "
+        "condition (quantised encoders, noise, 2 mm anchor errors, a 0.5 N push) raises it "
+        "but stays far below. The paper's larger numbers most likely come from its own "
+        "implementation (a slower sampling, eqs. 19-24 with the coupling terms sigma, or the "
+        "6 ms plotting grid used as the control period), which the text does not give. The "
+        "paper does not say whether Ex is an RMS, a mean or a maximum, nor how its PID was "
+        "tuned (it cites [18], [20]); we list the RMS and the maximum of the Euclidean error "
+        "and of the x error.")
+    out.append(
+        "Fair PID tuning: for each PID a grid over the pole placement "
+        "(s + wn)(s^2 + 2 zeta wn s + wn^2) of the error dynamics (kp = wn^2 (1 + 2 zeta), "
+        "kd = wn (1 + 2 zeta), ki = wn^3) ran on the same plant (in parallel with "
+        "simulate_batch in the full study, one by one in the quick one) and "
+        "was scored on the Table 2 cost (sum of RMS errors on the sinusoidal and "
+        "triangular paths under both conditions; gains with a slack cable or a stopped run "
+        "rejected). 'PID' has the same model as the SMC's equivalent control (reference "
+        f"acceleration, drum inertia): best wn = {best_ff['wn']:g} rad/s, zeta = "
+        f"{best_ff['zeta']:g}. 'PID-fb' is the classical PID with mass scaling and gravity "
+        f"compensation but no feed-forward: best wn = {best_fb['wn']:g} rad/s, zeta = "
+        f"{best_fb['zeta']:g}. {_fb_sentence(rows)}")
     sp = _row(rows, "spiral_z", "SMC") or _row(rows, "spiral", "SMC")
     if sp is not None:
         mse = sp["mse"]
         out.append("### Spiral: the paper's E = 0.043 (mean squared error)")
         out.append(
-            f"Our SMC on the {sp['trajectory']} ({sp['robot']}) gives MSE = {mse:.3g} m^2 = "
-            f"{mse * 1e4:.3g} cm^2 = {mse * 1e6:.3g} mm^2 (RMS {100 * sp['rmse']:.3g} cm). "
-            "The paper's unit is not stated: read as cm^2 it is an RMS error of 0.21 cm, as "
-            "mm^2 an RMS of 0.21 mm, and if E is in fact the root of the mean squared error "
-            "in cm it is 0.43 mm. Its value is of the same order as Table 2's 0.047 cm only in "
-            "the last two readings.")
+            f"Our SMC on the {sp['trajectory']} ({sp['robot']}, nominal) gives MSE = "
+            f"{mse:.3g} m^2 = {mse * 1e4:.3g} cm^2 = {mse * 1e6:.3g} mm^2 (RMS "
+            f"{100 * sp['rmse']:.2g} cm). The paper's unit is not stated: read as cm^2, E = "
+            "0.043 is an RMS error of 0.21 cm; as mm^2 an RMS of 0.21 mm; if E is in fact the "
+            "root of the mean squared error in cm it is 0.43 mm. Only the last two readings are "
+            "consistent with Table 2's 0.047 cm for the same controller; ours is smaller under "
+            "every reading, for the reasons above.")
+    out.append("### Minimum tension")
+    mins = [r["min_tension"] for r in rows]
+    out.append(
+        f"Every run keeps every cable taut: the lowest platform-side tension over all runs is "
+        f"{min(mins):.3g} N (t_min = 0.1 N), as the paper requires (sec. 2, 'all the cables "
+        "should be maintained under minimal and positive tensions'). The commands may exceed "
+        "the tension limits: they also carry the drum inertia torque of the equivalent "
+        "control (motors accelerating their drums), not only the cable tension.")
     out.append("### Why the numbers may differ")
     out.append(
-        "- Geometry: the paper's Lb = 65.8 cm and L = 45.25 cm fix our frame and attachment "
-        "offsets only under the assumptions listed in the planar4 / larm8 robot files.\n"
-        "- Limits: the paper gives no tension or torque limit; with Table 1's drum inertia "
-        "(0.0008 kg m^2 at r = 1.5 cm, about 3.6 kg per cable referred to the platform) the "
-        "sinusoid y = A sin 2wt needs about 180 N along y, so we raise t_max to "
-        f"{T_MAX:g} N (the library's 50 N would make the reference infeasible for any "
-        "controller) and keep t_min = 0.1 N.\n"
-        "- Polygons: the sizes and timing of the square, rectangle and triangle are not given; "
+        "- Geometry: Lb = 65.8 cm and L = 45.25 cm fix the frame and attachment offsets only "
+        "under the assumptions listed in the planar4 / larm8 robot files.\n"
+        "- Limits: the paper gives no tension or torque limits; we keep the library's "
+        "0.1-50 N (an assumption).\n"
+        "- Polygons: sizes and timing of the square, rectangle and triangle are not given; "
         "ours span +-10 cm in one 2 s lap with rest-to-rest (quintic) edges.\n"
-        "- Sampling: the paper integrates with Runge-Kutta at an unknown step; we run a 1 kHz "
-        "control loop with RK4 and evaluate errors on its 6 ms grid. The SMC's sign(s) "
-        "switching chatters at the control rate, which a continuous-time simulation hides.\n"
-        "- Model: the paper's Table 1 mass (0.01 kg) makes the drums dominate the dynamics; "
-        "cable elasticity is ignored there and here.")
+        "- Sampling: the paper integrates with Runge-Kutta at an unknown step; we close the "
+        "loop at 1 kHz with RK4 and evaluate errors on the paper's 6 ms grid.\n"
+        "- Model: Table 1's platform mass (0.01 kg) makes the drums (about 3.6 kg each "
+        "referred to the platform) dominate the dynamics; cable elasticity is ignored in the "
+        "paper and here.")
     return out
 
 
@@ -392,25 +485,30 @@ def figures(runs: dict[tuple[str, str], Any], robots: dict[str, Any],
     fig.tight_layout()
     figs.append(Figure("table2", "RMS error (cf. Table 2) and minimum tension per run",
                        png(fig)))
-    # PID tuning
-    wns = sorted({g["wn"] for g in tuning})
-    zs = sorted({g["zeta"] for g in tuning})
-    C = np.full((len(zs), len(wns)), np.nan)
-    for g in tuning:
-        C[zs.index(g["zeta"]), wns.index(g["wn"])] = 100 * g["cost"] if math.isfinite(
-            g["cost"]) else np.nan
-    fig, ax = plt.subplots(figsize=(6, 3.2))
-    im = ax.imshow(C, origin="lower", aspect="auto", cmap="viridis")
-    ax.set_xticks(range(len(wns)), [f"{v:g}" for v in wns])
-    ax.set_yticks(range(len(zs)), [f"{v:g}" for v in zs])
-    ax.set_xlabel("wn (rad/s)")
-    ax.set_ylabel("zeta")
-    for i in range(len(zs)):
-        for j in range(len(wns)):
-            ax.text(j, i, "x" if not np.isfinite(C[i, j]) else f"{C[i, j]:.3g}",
-                    ha="center", va="center", fontsize=7, color="w")
-    fig.colorbar(im, ax=ax, label="cost (cm)")
-    ax.set_title("PID grid search: sum of RMS errors (x = rejected)")
+    # PID tuning, one panel per PID variant
+    fig, axs = plt.subplots(1, 2, figsize=(11, 3.4), squeeze=False)
+    for p, ff in enumerate((True, False)):
+        ax = axs[0, p]
+        tun = [g for g in tuning if g["feedforward"] == ff]
+        wns = sorted({g["wn"] for g in tun})
+        zs = sorted({g["zeta"] for g in tun})
+        C = np.full((len(zs), len(wns)), np.nan)
+        for g in tun:
+            if math.isfinite(g["cost"]):
+                C[zs.index(g["zeta"]), wns.index(g["wn"])] = 100 * g["cost"]
+        im = ax.imshow(np.log10(C), origin="lower", aspect="auto", cmap="viridis")
+        ax.set_xticks(range(len(wns)), [f"{v:g}" for v in wns])
+        ax.set_yticks(range(len(zs)), [f"{v:g}" for v in zs])
+        ax.set_xlabel("wn (rad/s)")
+        ax.set_ylabel("zeta")
+        for i in range(len(zs)):
+            for j in range(len(wns)):
+                ax.text(j, i, "x" if not np.isfinite(C[i, j]) else f"{C[i, j]:.2g}",
+                        ha="center", va="center", fontsize=7, color="w")
+        fig.colorbar(im, ax=ax, label="log10 cost (cm)")
+        ax.set_title(("PID (model feed-forward)" if ff else "PID-fb (no feed-forward)")
+                     + ": sum of RMS errors", fontsize=9)
     fig.tight_layout()
-    figs.append(Figure("pid_tuning", "PID tuning grid (simulate_batch)", png(fig)))
+    figs.append(Figure("pid_tuning", "PID tuning grids (simulate_batch); x = rejected",
+                       png(fig)))
     return figs

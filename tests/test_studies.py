@@ -1,0 +1,149 @@
+"""Paper studies: registry, quick runs (JSON keys, finite numbers), demo report, CLI.
+
+The quick forms run in CI (seconds each, dominated by numba compilation); the full studies
+are marked slow (``pytest -m slow``).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+from pathlib import Path
+
+import pytest
+
+from cdprkit.analysis.studies import get_study, known_studies, run_study
+from cdprkit.cli import main
+from cdprkit.errors import UnknownNameError
+
+INEL_KEYS = {"trajectory", "controller", "mse", "rmse", "max_error", "min_tension"}
+ARAS_KEYS = {"controller", "rms_error", "jerk_rms", "slack_events", "min_tension"}
+
+
+def _has_nan(page: str) -> bool:
+    """A 'nan' or 'inf' word in the page outside the embedded base64 images."""
+    text = re.sub(r"data:image/png;base64,[A-Za-z0-9+/=]+", "", page)
+    return re.search(r"\b(nan|inf|-inf)\b", text, flags=re.IGNORECASE) is not None
+
+
+def _finite(rows: list[dict], keys: set[str]) -> None:
+    assert rows
+    for r in rows:
+        assert keys <= set(r), f"missing {keys - set(r)} in {r}"
+        for k in keys:
+            if k not in ("trajectory", "controller"):
+                assert isinstance(r[k], int | float) and math.isfinite(r[k]), (k, r)
+
+
+def test_registry_lists_both_studies() -> None:
+    assert {"inel-smc", "aras-wbc"} <= set(known_studies())
+    assert get_study("inel-smc").seed == "000"
+
+
+def test_unknown_study_lists_known_ones() -> None:
+    with pytest.raises(UnknownNameError, match=r"aras-wbc, inel-smc"):
+        get_study("no-such-study")
+
+
+def test_cli_unknown_study_is_a_clean_error(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["study", "no-such-study", "--json"]) == 2
+    err = capsys.readouterr().err
+    assert "aras-wbc" in err and "inel-smc" in err
+
+
+@pytest.fixture(scope="module")
+def inel_quick(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict, Path]:
+    out = tmp_path_factory.mktemp("inel") / "study"
+    res, paths = run_study("inel-smc", quick=True, out=out)
+    return {"rows": res.rows, "res": res}, paths["dir"]
+
+
+def test_inel_smc_quick_rows(inel_quick: tuple[dict, Path]) -> None:
+    d, out = inel_quick
+    _finite(d["rows"], INEL_KEYS)
+    table = json.loads((out / "table.json").read_text())
+    assert list(table) == ["rows"]
+    _finite(table["rows"], INEL_KEYS)
+    trajs = {r["trajectory"] for r in d["rows"]}
+    assert {"sinusoidal", "triangle", "spiral"} <= trajs
+    assert {"SMC", "PID"} <= {r["controller"] for r in d["rows"]}
+
+
+def test_inel_smc_quick_physics(inel_quick: tuple[dict, Path]) -> None:
+    """Every cable stays taut; the SMC with the paper's gains tracks to well below 1 mm and
+    is never worse than the classical (feedback-only) PID."""
+    rows = inel_quick[0]["rows"]
+    assert min(r["min_tension"] for r in rows) >= 0.1
+    for r in rows:
+        if r["controller"] == "SMC":
+            assert r["max_error"] < 1e-3
+            fb = next(q for q in rows if q["controller"] == "PID-fb"
+                      and q["trajectory"] == r["trajectory"]
+                      and q["condition"] == r["condition"])
+            assert r["rmse"] < fb["rmse"]
+
+
+def test_inel_smc_outputs_and_no_nans(inel_quick: tuple[dict, Path]) -> None:
+    out = inel_quick[1]
+    for name in ("report.html", "table.csv", "table.json", "study.json", "comparison.md",
+                 "tracking.png", "cables.png"):
+        assert (out / name).is_file(), name
+    page = (out / "report.html").read_text()
+    assert "0.047" in page and "data:image/png;base64" in page
+    assert not _has_nan(page)
+    assert "NaN" not in (out / "study.json").read_text()
+    assert not list(out.parent.glob(".*.tmp"))  # the temporary directory was renamed
+
+
+def test_aras_wbc_quick_rows(tmp_path: Path) -> None:
+    res, paths = run_study("aras-wbc", quick=True, out=tmp_path / "aras")
+    _finite(res.rows, ARAS_KEYS)
+    assert {r["controller"] for r in res.rows} == {"cascade", "wave"}
+    for r in res.rows:
+        assert r["rms_error"] < 0.05  # within the paper's +-5 cm band (Fig. 7)
+        assert r["min_tension"] > 0.0
+    table = json.loads((paths["dir"] / "table.json").read_text())
+    _finite(table["rows"], ARAS_KEYS)
+    assert not _has_nan(paths["report"].read_text())
+    for f in ("fig6_tracking", "fig7_errors", "fig8_lengths", "fig9_tensions", "fig10_path"):
+        assert (paths["dir"] / f"{f}.png").is_file()
+
+
+def test_cli_study_json_is_one_object(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                      ) -> None:
+    assert main(["study", "aras-wbc", "--quick", "--out", str(tmp_path / "a"), "--json"]) == 0
+    out = capsys.readouterr().out
+    data = json.loads(out)  # exactly one JSON document
+    assert data["study"] == "aras-wbc" and data["quick"] is True
+    _finite(data["rows"], ARAS_KEYS)
+    assert Path(data["report"]).is_file()
+
+
+def test_demo_writes_report(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                            monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    assert main(["demo"]) == 0
+    report = tmp_path / "out" / "demo" / "report.html"
+    assert report.is_file()
+    assert "report.html" in capsys.readouterr().out
+    assert not _has_nan(report.read_text())
+
+
+def test_rewrite_replaces_previous_output(tmp_path: Path) -> None:
+    from cdprkit.analysis.studies.common import StudyResult, write_study
+
+    res = StudyResult("x", "t", "000", True, ["a"], [{"a": 1.0}])
+    write_study(res, tmp_path / "o")
+    (tmp_path / "o" / "stale.txt").write_text("old")
+    write_study(res, tmp_path / "o")
+    assert not (tmp_path / "o" / "stale.txt").exists()
+    assert json.loads((tmp_path / "o" / "table.json").read_text()) == {"rows": [{"a": 1.0}]}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name,keys", [("inel-smc", INEL_KEYS), ("aras-wbc", ARAS_KEYS)])
+def test_full_study(name: str, keys: set[str], tmp_path: Path) -> None:
+    res, paths = run_study(name, quick=False, out=tmp_path / name)
+    _finite(res.rows, keys)
+    assert paths["report"].is_file()
