@@ -268,15 +268,16 @@ def _run_steps(step, k0: int, k1: int, dt: float, nsub: int, method: int, rec_ev
 
 
 #: the loop with the step as a function pointer (:data:`STEP_TYPE`): compiled once, cached on
-#: disk, shared by every controller (a fresh process loads it instead of compiling)
-run_steps = njit(_RUN_SIG, cache=True)(_run_steps)
+#: disk, shared by every controller (a fresh process loads it instead of compiling). Its one
+#: signature ``_RUN_SIG`` is loaded on first use by :func:`ensure_loops` (not at import).
+run_steps = njit(cache=True)(_run_steps)
 #: the loop specialised on the step dispatcher (the step a compile-time constant): compiled
 #: per step function and per process (numba cannot cache it); only for numba steps that do
 #: not compile to STEP_SIG
 run_steps_specialised = njit(_run_steps)
 
 
-@njit(_BATCH_SIG, cache=True, parallel=True)
+@njit(cache=True, parallel=True)
 def run_batch(step, K: int, dt: float, nsub: int, method: int, rec_every: int, X, CS, P,
               ROBP, ROBC, pc, SC, refs, WEXT, RNG, bounds, n_meas: int, n_out: int,
               cws_size: int, pws_size: int, REC, STATUS) -> None:
@@ -323,9 +324,27 @@ def run_batch_specialised(step, K: int, dt: float, nsub: int, method: int, rec_e
                               meas, mbuf, rng, cws, pws, iws, bounds, REC[j], STATUS[j])
 
 
-def step_pointer_ok(step) -> bool:
+_READY: list[bool] = []
+
+
+def ensure_loops(batch: bool = False) -> None:
+    """Compile (or load from the disk cache) the function-pointer loops for their one
+    signature and freeze them (a call with a step dispatcher then converts it to
+    :data:`STEP_TYPE` instead of specialising)."""
+    if not _READY:
+        run_steps.compile(_RUN_SIG.args)
+        run_steps.disable_compile()
+        _READY.append(False)
+    if batch and not _READY[0]:
+        run_batch.compile(_BATCH_SIG.args)
+        run_batch.disable_compile()
+        _READY[0] = True
+
+
+def step_pointer_ok(step, batch: bool = False) -> bool:
     """True when the numba ``step`` compiles to :data:`STEP_SIG` (so the cached
     function-pointer loops can call it); compiles it for that signature if needed."""
+    ensure_loops(batch)
     try:
         step.compile(STEP_SIG.args)
     except Exception:  # a step written for other types: use the specialised loops

@@ -3,9 +3,9 @@
 The loop body is compiled (:mod:`cdprkit.sim._loop`) once and cached on disk; it calls the
 controller's numba step function through a function pointer, so a new process or a new
 controller type costs no loop compilation (a step that does not compile to the standard
-signature falls back to a loop specialised on it); a controller whose ``step`` is a plain Python callable runs on a Python
-loop that calls the same compiled plant, sensor and recording kernels, so it gives the same
-run. Runs advance in chunks so that a caller can stream rows to disk (``on_chunk``) and show
+signature falls back to a loop specialised on it); a controller whose ``step`` is a plain
+Python callable runs on a Python loop that calls the same compiled plant, sensor and
+recording kernels, so it gives the same run. Runs advance in chunks so that a caller can stream rows to disk (``on_chunk``) and show
 progress; an interrupt (Ctrl-C) ends the run after the current chunk with reason
 ``interrupted`` and keeps every row computed before.
 """
@@ -357,7 +357,7 @@ def simulate_batch(variants: Sequence[Scenario | dict[str, Any] | Prepared], *,
     STATUS = np.zeros((N, L.STATUS_SIZE + m))
     RNG = np.array([_seed_word(q.seed) for q in preps], dtype=np.uint64)
     X = stack("x0")
-    batch_fn = L.run_batch if L.step_pointer_ok(step) else L.run_batch_specialised
+    batch_fn = L.run_batch if L.step_pointer_ok(step, batch=True) else L.run_batch_specialised
     batch_fn(step, p0.K, p0.dt, p0.nsub, p0.method, record_every, X, stack("cstate0"),
              stack("params"), stack("rob_p"), stack("rob_c"), p0.pc, SC, p0.refs,
                 stack("wext"), RNG, p0.bounds, meas_size(p0.robot.n_dof, m), p0.n_out,

@@ -513,7 +513,7 @@ def _next_combination(idx: np.ndarray, k: int, m: int) -> bool:
 @njit(cache=True, inline="always")
 def _pinv_null(W: np.ndarray, A: np.ndarray, rhs: np.ndarray, y: np.ndarray, P: np.ndarray,
                Pi: np.ndarray, Nb: np.ndarray) -> bool:
-    """``P = (W W^T)^{-1} W`` (n, m) and an orthonormal null-space basis ``Nb`` (m, m - n).
+    """``P = ((W W^T)^{-1} W)^T`` (m, n) and an orthonormal null-space basis ``Nb`` (m, m - n).
 
     False if ``W`` is rank deficient.
     """
@@ -533,14 +533,14 @@ def _pinv_null(W: np.ndarray, A: np.ndarray, rhs: np.ndarray, y: np.ndarray, P: 
             rhs[a] = W[a, j]
         _chol_solve(A, n, rhs, y)
         for a in range(n):
-            P[a, j] = y[a]
+            P[j, a] = y[a]
     if d == 0:
         return True
     for i in range(m):
         for j in range(m):
             s = 0.0
             for a in range(n):
-                s += W[a, i] * P[a, j]
+                s += W[a, i] * P[j, a]
             Pi[i, j] = (1.0 if i == j else 0.0) - s
     for c in range(d):  # Gram-Schmidt with column pivoting on the projector
         best = -1
@@ -607,7 +607,7 @@ def _margin_scratch(ws: np.ndarray, n: int, m: int) -> tuple[Any, ...]:
     o += n
     y = ws[o:o + n]
     o += n
-    P = ws[o:o + n * m].reshape((n, m))
+    P = ws[o:o + n * m].reshape((m, n))
     o += n * m
     Pi = ws[o:o + m * m].reshape((m, m))
     o += m * m
@@ -682,7 +682,7 @@ def capacity_margin_into(W: np.ndarray, t_min: np.ndarray, t_max: np.ndarray,
             for a in range(n):
                 s = 0.0
                 for j in range(k):
-                    s += P[a, idx[j]] * c[j]
+                    s += P[idx[j], a] * c[j]
                 e[a] = s
                 ne += s * s
             if ne > 0.0:
@@ -734,7 +734,7 @@ def closure_margin_into(W: np.ndarray, ws: np.ndarray, idx: np.ndarray,
             for a in range(n):
                 s = 0.0
                 for j in range(k):
-                    s += P[a, idx[j]] * c[j]
+                    s += P[idx[j], a] * c[j]
                 ne += s * s
             if ne > 0.0:
                 ne = np.sqrt(ne)

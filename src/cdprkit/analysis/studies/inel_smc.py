@@ -326,7 +326,11 @@ def comparison_text(rows: list[dict[str, Any]], best_ff: dict[str, float],
         f"acceleration, drum inertia): best wn = {best_ff['wn']:g} rad/s, zeta = "
         f"{best_ff['zeta']:g}. 'PID-fb' is the classical PID with mass scaling and gravity "
         f"compensation but no feed-forward: best wn = {best_fb['wn']:g} rad/s, zeta = "
-        f"{best_fb['zeta']:g}. {_fb_sentence(rows)}")
+        f"{best_fb['zeta']:g}. {_fb_sentence(rows)}"
+        + (" The best gains lie on the edge of the grid (the highest wn): on this noise-free "
+           "plant stiffer PIDs keep improving a little, so the PID columns are upper bounds."
+           if max(best_ff["wn"], best_fb["wn"]) >= max(g["wn"] for g in pid_grid(False))
+           or max(best_ff["wn"], best_fb["wn"]) >= 100.0 else ""))
     sp = _row(rows, "spiral_z", "SMC") or _row(rows, "spiral", "SMC")
     if sp is not None:
         mse = sp["mse"]
