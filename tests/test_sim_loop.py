@@ -115,3 +115,38 @@ def test_cli_simulate_and_dynamics(tmp_path):
                           "--pose", "0.05,0", "--tensions", "1,2,3,4", "--json"],
                          capture_output=True, text=True, check=True)
     assert len(json.loads(res.stdout)["accel"]) == 2
+
+
+def test_one_cached_loop_serves_every_controller():
+    """The compiled loop takes the step as a function pointer: one signature for all
+    controller types (cached on disk, no per-controller compile), same numbers as the loop
+    specialised on the step."""
+    from cdprkit.sim import _loop as L
+    from cdprkit.sim import prepare, run_prepared
+
+    a = simulate(BASE)
+    b = simulate(_sc(controller={"type": "feedforward"}))
+    assert a.termination["completed"] and b.termination["completed"]
+    assert len(L.run_steps.signatures) == 1 and L.run_steps.stats.cache_hits is not None
+    p = prepare(BASE)
+    spec = L.run_steps_specialised
+    orig = L.run_steps
+    try:
+        L.run_steps = spec  # force the specialised twin
+        c = run_prepared(p)
+    finally:
+        L.run_steps = orig
+    np.testing.assert_array_equal(a.data, c.data)
+
+
+def test_view2d_equals_reshape():
+    from numba import njit
+
+    from cdprkit.dynamics._kernels import view2d
+
+    @njit
+    def f(a):
+        return view2d(a[2:8], 2, 3).copy()
+
+    a = np.arange(10.0)
+    np.testing.assert_array_equal(f(a), a[2:8].reshape(2, 3))

@@ -133,3 +133,16 @@ def test_workspace_methods_criteria_and_orientation(capsys) -> None:
 def test_workspace_bad_input(capsys, args, message) -> None:
     msg = run_error(capsys, "workspace", "planar4", *args)
     assert message in msg
+
+
+def test_singular_pose_is_a_clear_error(capsys, tmp_path) -> None:
+    yaml = pytest.importorskip("yaml")
+    d = load_robot("planar4").spec.model_dump(mode="json")
+    d["name"] = "t_singular"
+    d["workspace"] = {"lower": [-0.4, -0.4], "upper": [0.4, 0.4]}
+    path = tmp_path / "singular.yaml"
+    path.write_text(yaml.safe_dump(d))
+    r = load_robot(str(path))
+    a = r.anchors[0, :2] - r.attachments[0, :2]  # attachment on its anchor
+    msg = run_error(capsys, "tensions", str(path), "--pose", f"{float(a[0])!r},{float(a[1])!r}")
+    assert "singular" in msg

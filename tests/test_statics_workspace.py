@@ -210,6 +210,8 @@ def test_grid_refuses_absurd_resolution_and_bad_input() -> None:
         workspace(r, method="nonsense")
     with pytest.raises(InputError, match="components"):
         workspace(r, wrench=[1.0, 2.0, 3.0])
+    with pytest.raises(InputError, match="negative"):
+        workspace(r, "wrench-feasible", wrench_box=[-1.0, 1.0])
     with pytest.raises(InputError, match="wrench-feasible"):
         workspace(r, "static", wrench_box=[1.0, 1.0])
     with pytest.raises(InputError, match="angle"):

@@ -19,11 +19,11 @@ def _summary(res: Any, paths: dict[str, Any]) -> dict[str, Any]:
             "elapsed_s": res.elapsed, "rows": res.rows, "paper": res.paper}
 
 
-def _print(res: Any, paths: dict[str, Any]) -> None:
+def _print(res: Any, paths: dict[str, Any], label: str = "report") -> None:
     rows = [[r.get(c, "") for c in res.columns] for r in res.rows]
     console.print(table(f"{res.title} ({'quick' if res.quick else 'full'}, SI units)",
                         res.columns, rows, fmt="{:.4g}"))
-    console.print(f"report: {paths['report']}", highlight=False, soft_wrap=True)
+    console.print(f"{label}: {paths['report']}", highlight=False, soft_wrap=True)
 
 
 def _run(name: str, quick: bool, out: Path | None, json_out: bool) -> tuple[Any, Any]:
@@ -65,9 +65,7 @@ def demo(
     if json_out:
         print_json(_summary(res, paths))
         return
-    _print(res, paths)
-    console.print(f"demo report written to {paths['report']}", highlight=False,
-                  soft_wrap=True)
+    _print(res, paths, label="demo report written to")
 
 
 def register(app: typer.Typer) -> None:

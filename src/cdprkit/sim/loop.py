@@ -5,9 +5,9 @@ controller's numba step function through a function pointer, so a new process or
 controller type costs no loop compilation (a step that does not compile to the standard
 signature falls back to a loop specialised on it); a controller whose ``step`` is a plain
 Python callable runs on a Python loop that calls the same compiled plant, sensor and
-recording kernels, so it gives the same run. Runs advance in chunks so that a caller can stream rows to disk (``on_chunk``) and show
-progress; an interrupt (Ctrl-C) ends the run after the current chunk with reason
-``interrupted`` and keeps every row computed before.
+recording kernels, so it gives the same run. Runs advance in chunks so that a caller can
+stream rows to disk (``on_chunk``) and show progress; an interrupt (Ctrl-C) ends the run after
+the current chunk with reason ``interrupted`` and keeps every row computed before.
 """
 
 from __future__ import annotations

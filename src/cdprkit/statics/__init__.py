@@ -25,12 +25,14 @@ from .workspace import (
     WORKSPACE_METHODS,
     WorkspaceResult,
     evaluate_poses,
+    grid_axes,
     grid_poses,
     plot_workspace,
     workspace,
+    write_atomic,
 )
 
 __all__ = ["CRITERIA", "METHODS", "WORKSPACE_METHODS", "BatchTensionResult", "TensionResult",
            "WorkspaceResult", "decompose", "distribute", "distribute_batch", "evaluate_poses",
-           "gravity_wrench", "grid_poses", "icf_numpy", "null_space", "plot_workspace",
-           "solve", "tension_limits", "with_pretension", "workspace"]
+           "gravity_wrench", "grid_axes", "grid_poses", "icf_numpy", "null_space", "plot_workspace",
+           "solve", "tension_limits", "with_pretension", "workspace", "write_atomic"]

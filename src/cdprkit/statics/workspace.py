@@ -206,7 +206,9 @@ def _setup(robot: Robot, criterion: str, method: str, wrench: object, wrench_box
                                f"{', '.join(WORKSPACE_METHODS)}")
     lo, hi = tension_limits(robot, t_min, t_max)
     wc = _as_wrench(robot, wrench, ())
-    fh = np.abs(_as_wrench(robot, wrench_box, ()))
+    fh = _as_wrench(robot, wrench_box, ())
+    if np.any(fh < 0):
+        raise InputError(f"wrench box half-widths must not be negative, got {fh.tolist()}")
     if criterion == "static" and np.any(fh > 0):
         raise InputError("a wrench box needs --criterion wrench-feasible (static uses one "
                          "wrench: the weight plus --wrench)")
