@@ -287,6 +287,9 @@ class Controller:
 
     Attributes
     ----------
+    kind : CommandKind
+        What ``out[:m]`` means. Subclasses set it as a class attribute; one whose kind
+        depends on its config assigns ``self.kind`` in ``__init__`` or :meth:`build_params`.
     config : ControllerConfig
         The validated config.
     robot : Robot
@@ -302,7 +305,9 @@ class Controller:
     """
 
     config_cls: ClassVar[type[ControllerConfig]] = ControllerConfig
-    kind: ClassVar[CommandKind] = CommandKind.TENSION
+    #: class default of the command kind; an instance may set its own (``joint_pid`` does,
+    #: from its config), so this is an instance attribute, not a ClassVar
+    kind: CommandKind = CommandKind.TENSION
     step: ClassVar[Callable[..., None]]
 
     def __init__(self, config: ControllerConfig | dict[str, Any], robot: Robot) -> None:

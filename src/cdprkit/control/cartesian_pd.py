@@ -13,7 +13,16 @@ from typing import Literal
 import numpy as np
 from numba import njit
 
-from .base import CommandKind, Controller, ControllerConfig, expand_gain, register_controller
+from ._kernels import pd_accel_into, pose_error_norm
+from .base import (
+    CommandKind,
+    Controller,
+    ControllerConfig,
+    expand_gain,
+    register_controller,
+    rob_m,
+    rob_n,
+)
 from .feedforward import tensions_for_accel, wrench_ws_size
 
 
@@ -33,19 +42,13 @@ class CartesianPDConfig(ControllerConfig):
 @njit(cache=True)
 def cartesian_pd_step(t, dt, meas, ref, params, state, rob, ws, out):
     """PD on the pose error + inverse dynamics + ICF; aux ``[icf_status, |e|]``."""
-    n = int(rob[1])
-    m = int(rob[2])
+    n = rob_n(rob)
+    m = rob_m(rob)
     a = ws[0:n]
-    e2 = 0.0
-    ff = params[2 * n]
-    for k in range(n):
-        e = ref[k] - meas[k]
-        ed = ref[n + k] - meas[n + k]
-        a[k] = ff * ref[2 * n + k] + params[k] * e + params[n + k] * ed
-        e2 += e * e
+    pd_accel_into(meas, ref, params[0:n], params[n:2 * n], params[2 * n], a)
     st = tensions_for_accel(meas[0:n], meas[n:2 * n], a, rob, ws[n:], out[0:m])
     out[m] = st
-    out[m + 1] = np.sqrt(e2)
+    out[m + 1] = pose_error_norm(meas, ref, n)
 
 
 @register_controller

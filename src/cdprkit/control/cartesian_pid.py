@@ -31,7 +31,8 @@ import numpy as np
 from numba import njit
 from pydantic import Field
 
-from .base import CommandKind, Controller, ControllerConfig, register_controller
+from ._kernels import clip, pose_error_norm
+from .base import CommandKind, Controller, ControllerConfig, register_controller, rob_m, rob_n
 from .computed_torque import accel_tensions, accel_ws_size, nonneg_gain
 
 
@@ -66,13 +67,12 @@ def cartesian_pid_step(t, dt, meas, ref, params, state, rob, ws, out):
 
     ``params = [kp | ki | kd | i_limit | a_limit | tt (n each) | ff | winch | mode]``.
     """
-    n = int(rob[1])
-    m = int(rob[2])
+    n = rob_n(rob)
+    m = rob_m(rob)
     a = ws[0:n]
     z_old = ws[n:2 * n]
     ff = params[6 * n]
     back = params[6 * n + 2] > 0.5
-    e2 = 0.0
     imax = 0.0
     for k in range(n):
         kp = params[k]
@@ -82,18 +82,17 @@ def cartesian_pid_step(t, dt, meas, ref, params, state, rob, ws, out):
         alim = params[4 * n + k]
         e = ref[k] - meas[k]
         ed = ref[n + k] - meas[n + k]
-        e2 += e * e
         z_old[k] = state[k]
         z = state[k] + dt * e
         if ki > 0.0:
             zl = ilim / ki
-            z = min(max(z, -zl), zl)
+            z = clip(z, -zl, zl)
         ak = ff * ref[2 * n + k] + kp * e + ki * z + kd * ed
-        asat = min(max(ak, -alim), alim)
+        asat = clip(ak, -alim, alim)
         if back and ki > 0.0:
             z = state[k] + dt * (e + (asat - ak) / (ki * params[5 * n + k]))
             zl = ilim / ki
-            z = min(max(z, -zl), zl)
+            z = clip(z, -zl, zl)
         state[k] = z
         a[k] = asat
         imax = max(imax, abs(ki * z))
@@ -103,7 +102,7 @@ def cartesian_pid_step(t, dt, meas, ref, params, state, rob, ws, out):
         for k in range(n):  # conditional integration: saturated actuators freeze z
             state[k] = z_old[k]
     out[m] = st
-    out[m + 1] = np.sqrt(e2)
+    out[m + 1] = pose_error_norm(meas, ref, n)
     out[m + 2] = imax
 
 

@@ -38,10 +38,22 @@ from typing import Literal
 import numpy as np
 from numba import njit
 
-from ..dynamics._kernels import platform_bias_into, platform_mass_into
-from ..kinematics._kernels import ik_into
-from ..statics._kernels import icf_into, icf_workspace_size
-from .base import CommandKind, Controller, ControllerConfig, register_controller
+from ..statics._kernels import gravity_wrench_into, icf_into, icf_workspace_size
+from ._kernels import clip, ik_ws_size, model_ik, model_mass_into, pose_error_norm
+from .base import (
+    CommandKind,
+    Controller,
+    ControllerConfig,
+    meas_tensions,
+    register_controller,
+    rob_cable,
+    rob_com,
+    rob_gravity,
+    rob_m,
+    rob_mass,
+    rob_motion,
+    rob_n,
+)
 from .computed_torque import nonneg_gain
 
 # ----------------------------------------------------------------------------- shared outer loop
@@ -49,7 +61,7 @@ from .computed_torque import nonneg_gain
 
 def outer_ws_size(n: int, m: int) -> int:
     """Scratch of :func:`outer_pd_tensions`."""
-    return 4 * m + 2 * n * m + 2 * n * n + 6 * n + 24 + icf_workspace_size(n, m)
+    return ik_ws_size(n, m) + n * n + 2 * n + icf_workspace_size(n, m)
 
 
 @njit(cache=True, inline="always")
@@ -58,55 +70,40 @@ def outer_pd_tensions(meas: np.ndarray, ref: np.ndarray, kp: np.ndarray, kv: np.
                       ws: np.ndarray, td: np.ndarray) -> float:
     """Outer PD wrench ``f_d`` at the measured pose and its distribution ``tau_d`` (m,).
 
+    ``f_d = Kp (x_d - x) + Kv (x_d_dot - x_dot) - w_g(x) [+ M(x) x_d_ddot]`` (eq. 12 of the
+    module docstring, ``w_g`` from :func:`cdprkit.statics._kernels.gravity_wrench_into`),
+    distributed with :func:`cdprkit.statics._kernels.icf_into` within ``[tlo, thi]``.
+
     Parameters
     ----------
     meas, ref : measurement and reference vectors (layouts of ``docs/controllers.md``).
     kp, kv : (n,) PD gains (N/m or N m/rad; N s/m or N m s/rad).
-    ff : add ``M(x) nu_dot(x_d_ddot)`` (the reference acceleration through the model mass).
+    ff : add ``M(x) x_d_ddot`` (the reference acceleration through the model mass).
     tlo, thi : (m,) bounds of the distribution (midpoint = the null-space pretension).
     rob : packed model robot. ws : scratch (:func:`outer_ws_size`). td : (m,) output (N).
 
     Returns
     -------
     float
-        The ICF status (0 feasible, 1 infeasible, 2 rank deficient); ``ws[0:m]`` holds the
-        model cable lengths ``L(x)`` and ``ws[m:m + n*m]`` the structure matrix on return.
+        The ICF status (0 feasible, 1 infeasible, 2 rank deficient); ``ws`` starts with the
+        model IK at the measured pose (layout of :func:`cdprkit.control._kernels.model_ik`:
+        lengths ``L(x)`` in ``ws[0:m]``) on return.
     """
-    motion = int(rob[0])
-    n = int(rob[1])
-    m = int(rob[2])
-    geom = rob[19:19 + 16 * m].reshape((m, 16))
-    j = 0
-    L = ws[j:j + m]
-    j += m
-    W = ws[j:j + n * m].reshape((n, m))
-    j += n * m
-    U = ws[j:j + 3 * m].reshape((m, 3))
-    j += 3 * m
+    n = rob_n(rob)
+    m = rob_m(rob)
+    q = meas[0:n]
+    _L, _U, W, R = model_ik(rob, q, ws)
+    j = ik_ws_size(n, m)
     M = ws[j:j + n * n].reshape((n, n))
     j += n * n
-    h = ws[j:j + n]
-    j += n
-    f = ws[j:j + n]
-    j += n
-    z = ws[j:j + n]
-    j += n
-    p = ws[j:j + 3]
-    j += 3
-    R = ws[j:j + 9].reshape((3, 3))
-    j += 9
-    bw = ws[j:j + 3]
-    j += 3
-    iw = ws[j:]
-    q = meas[0:n]
-    ik_into(motion, q, geom, L, U, W, p, R, bw)
+    wg = ws[j:j + n]
+    f = ws[j + n:j + 2 * n]
+    iw = ws[j + 2 * n:]
+    gravity_wrench_into(rob_motion(rob), R, rob_mass(rob), rob_com(rob), rob_gravity(rob), wg)
     for a in range(n):
-        z[a] = 0.0
-    platform_bias_into(motion, R, rob[3], rob[4:7], rob[7:16].reshape((3, 3)), rob[16:19], z, h)
-    for a in range(n):
-        f[a] = kp[a] * (ref[a] - q[a]) + kv[a] * (ref[n + a] - meas[n + a]) + h[a]
+        f[a] = kp[a] * (ref[a] - q[a]) + kv[a] * (ref[n + a] - meas[n + a]) - wg[a]
     if ff:
-        platform_mass_into(motion, R, rob[3], rob[4:7], rob[7:16].reshape((3, 3)), M)
+        model_mass_into(rob, R, M)
         for a in range(n):
             s = 0.0
             for b in range(n):
@@ -166,17 +163,16 @@ def cascade_step(t, dt, meas, ref, params, state, rob, ws, out):
 
     ``params = [kp | kv (n each) | tlo | thi | kpf | kif | u_min | u_max (m each) | ff | fff]``.
     """
-    n = int(rob[1])
-    m = int(rob[2])
-    o = 19 + 16 * m
-    rd = rob[o:o + m]
-    gr = rob[o + 3 * m:o + 4 * m]
+    n = rob_n(rob)
+    m = rob_m(rob)
+    rd = rob_cable(rob, 0)
+    gr = rob_cable(rob, 3)
     b = 2 * n
     td = ws[0:m]
     st = outer_pd_tensions(meas, ref, params[0:n], params[n:2 * n], params[b + 6 * m] > 0.5,
                            params[b:b + m], params[b + m:b + 2 * m], rob, ws[m:], td)
     fff = params[b + 6 * m + 1]
-    tau = meas[3 * n + 2 * m:3 * n + 3 * m]
+    tau = meas_tensions(meas, n, m)
     tdmin = np.inf
     for i in range(m):
         kpf = params[b + 2 * m + i]
@@ -187,18 +183,13 @@ def cascade_step(t, dt, meas, ref, params, state, rob, ws, out):
         z = state[i] + dt * ef
         c = rd[i] / gr[i]
         u = c * (fff * td[i] + kpf * ef + kif * z)
-        uc = min(max(u, umin), umax)
         if (u > umax and ef > 0.0) or (u < umin and ef < 0.0):
-            z = state[i]
+            z = state[i]  # conditional integration
         state[i] = z
-        out[i] = uc
+        out[i] = clip(u, umin, umax)
         tdmin = min(tdmin, td[i])
-    e2 = 0.0
-    for a in range(n):
-        e = ref[a] - meas[a]
-        e2 += e * e
     out[m] = st
-    out[m + 1] = np.sqrt(e2)
+    out[m + 1] = pose_error_norm(meas, ref, n)
     out[m + 2] = tdmin
 
 

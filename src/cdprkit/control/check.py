@@ -34,7 +34,14 @@ import numpy as np
 
 from ..errors import CdprError
 from ..model.robot import Robot
-from .base import CommandKind, ControllerConfig, build_controller, meas_size, pack_robot
+from .base import (
+    CommandKind,
+    ControllerConfig,
+    build_controller,
+    meas_size,
+    pack_robot,
+    rob_cable,
+)
 
 
 class ControllerCheckError(CdprError, AssertionError):
@@ -87,6 +94,7 @@ def _inputs(robot: Robot, steps: int, dt: float, rng: np.random.Generator,
     """Smooth measurement (K, 3n + 5m) and reference (K, 3n) sequences near home."""
     from ..dynamics._kernels import twist_acc_from_pose_into
     from ..kinematics._kernels import ik_into
+    from ._kernels import motor_angles_into
 
     n, m = robot.n_dof, robot.n_cables
     rob = pack_robot(robot)
@@ -106,9 +114,7 @@ def _inputs(robot: Robot, steps: int, dt: float, rng: np.random.Generator,
     qrd = amp * w * np.cos(w * t[:, None] + ph + 0.1)
     qrdd = -amp * w * w * np.sin(w * t[:, None] + ph + 0.1)
     refs = np.ascontiguousarray(np.concatenate([qr, qrd, qrdd], axis=1))
-    o = 19 + 16 * m
-    rd, gr, Lh = rob[o:o + m], rob[o + 3 * m:o + 4 * m], rob[o + 6 * m:o + 7 * m]
-    tmin, tmax = rob[o + 4 * m:o + 5 * m], rob[o + 5 * m:o + 6 * m]
+    tmin, tmax = rob_cable(rob, 4), rob_cable(rob, 5)
     meas = np.zeros((steps, meas_size(n, m)))
     L = np.zeros(m)
     U = np.zeros((m, 3))
@@ -128,8 +134,7 @@ def _inputs(robot: Robot, steps: int, dt: float, rng: np.random.Generator,
         row[b:b + m] = L
         row[b + m:b + 2 * m] = ld
         row[b + 2 * m:b + 3 * m] = tens * (1.0 + 0.1 * np.sin(5.0 * t[k] + np.arange(m)))
-        row[b + 3 * m:b + 4 * m] = gr * (L - Lh) / rd
-        row[b + 4 * m:b + 5 * m] = gr * ld / rd
+        motor_angles_into(rob, L, ld, row[b + 3 * m:b + 4 * m], row[b + 4 * m:b + 5 * m])
     return np.ascontiguousarray(meas), refs
 
 

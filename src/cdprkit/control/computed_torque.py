@@ -36,21 +36,33 @@ from numba import njit
 from pydantic import Field
 
 from ..dynamics._kernels import (
+    _views,
     cable_state_into,
     plant_ws_size,
-    platform_bias_into,
-    platform_mass_into,
     twist_acc_from_pose_into,
 )
 from ..statics._kernels import icf_into, icf_workspace_size
-from .base import CommandKind, Controller, ControllerConfig, expand_gain, register_controller
+from ._kernels import inverse_dynamics_into, pd_accel_into, pose_error_norm
+from .base import (
+    CommandKind,
+    Controller,
+    ControllerConfig,
+    expand_gain,
+    register_controller,
+    rob_cable,
+    rob_geom,
+    rob_m,
+    rob_motion,
+    rob_n,
+)
 
 # ----------------------------------------------------------------------------- shared kernel
 
 
 def accel_ws_size(n: int, m: int) -> int:
-    """Scratch length of :func:`accel_tensions`."""
-    return plant_ws_size(n, m) + 3 * n + icf_workspace_size(n, m)
+    """Scratch length of :func:`accel_tensions`: ``nu, nu_dot, f`` (3n), the tension
+    distribution's scratch, then the plant scratch of :func:`cable_state_into`."""
+    return 3 * n + icf_workspace_size(n, m) + plant_ws_size(n, m)
 
 
 @njit(cache=True, inline="always")
@@ -80,50 +92,30 @@ def accel_tensions(q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, rob: np.ndarr
         Status of the tension distribution: 0 feasible, 1 infeasible (``t`` is the clamped
         attempt), 2 rank-deficient structure matrix.
     """
-    motion = int(rob[0])
-    n = int(rob[1])
-    m = int(rob[2])
-    o = 19 + 16 * m
-    geom = rob[19:o].reshape((m, 16))
-    rd = rob[o:o + m]
-    Jw = rob[o + m:o + 2 * m]
-    Cw = rob[o + 2 * m:o + 3 * m]
-    tmin = rob[o + 4 * m:o + 5 * m]
-    tmax = rob[o + 5 * m:o + 6 * m]
-    P = 12 * m + 2 * n * m + 2 * n * n + 6 * n + 48  # dynamics._kernels.plant_ws_size
-    pws = ws[0:P]
-    nu = ws[P:P + n]
-    nud = ws[P + n:P + 2 * n]
-    f = ws[P + 2 * n:P + 3 * n]
-    iw = ws[P + 3 * n:]
-    # plant scratch views (see dynamics._kernels._views)
-    ld = pws[m:2 * m]
-    lvp = pws[5 * m:6 * m]
-    j = 6 * m + 3 * m
-    W = pws[j:j + n * m].reshape((n, m))
-    j += n * m
-    M = pws[j:j + n * n].reshape((n, n))
-    j += n * n + 4 * n  # skip b, acc, qd
-    h = pws[j - n:j]
-    j += 3
-    R = pws[j:j + 9].reshape((3, 3))
+    motion = rob_motion(rob)
+    n = rob_n(rob)
+    m = rob_m(rob)
+    rd = rob_cable(rob, 0)
+    Jw = rob_cable(rob, 1)
+    Cw = rob_cable(rob, 2)
+    nu = ws[0:n]
+    nud = ws[n:2 * n]
+    f = ws[2 * n:3 * n]
+    j = 3 * n + n * n + 3 * n + 2 * m  # + icf_workspace_size
+    iw = ws[3 * n:j]
+    pws = ws[j:]
+    # plant scratch: cable lengths, speeds, velocity products, structure matrix, mass, bias
+    (_L, ld, _t, _tau, _slack, lvp, _U, W, M, _b, _acc, _qd, h, _p, R, _bw, _sc, _q2, _ntmp,
+     _A0) = _views(pws, n, m)
     twist_acc_from_pose_into(motion, q, qd, qdd, nu, nud)
-    cable_state_into(motion, q, nu, geom, pws, winch)
-    platform_mass_into(motion, R, rob[3], rob[4:7], rob[7:16].reshape((3, 3)), M)
-    if full_model:
-        platform_bias_into(motion, R, rob[3], rob[4:7], rob[7:16].reshape((3, 3)), rob[16:19],
-                           nu, h)
-    else:
+    cable_state_into(motion, q, nu, rob_geom(rob), pws, winch)
+    vel = nu
+    if not full_model:  # gravity only: the bias wrench at zero twist
         for a in range(n):
             f[a] = 0.0
-        platform_bias_into(motion, R, rob[3], rob[4:7], rob[7:16].reshape((3, 3)), rob[16:19],
-                           f, h)
-    for a in range(n):
-        s = h[a]
-        for b in range(n):
-            s += M[a, b] * nud[b]
-        f[a] = s
-    st = icf_into(W, f, tmin, tmax, t, iw)
+        vel = f
+    inverse_dynamics_into(rob, R, vel, nud, M, h, f)
+    st = icf_into(W, f, rob_cable(rob, 4), rob_cable(rob, 5), t, iw)
     if winch:
         for i in range(m):
             r2 = rd[i] * rd[i]
@@ -155,19 +147,14 @@ class ComputedTorqueConfig(ControllerConfig):
 @njit(cache=True)
 def computed_torque_step(t, dt, meas, ref, params, state, rob, ws, out):
     """Eq. (1) + model inversion (2); aux ``[icf_status, |e|]``."""
-    n = int(rob[1])
-    m = int(rob[2])
+    n = rob_n(rob)
+    m = rob_m(rob)
     a = ws[0:n]
-    e2 = 0.0
-    for k in range(n):
-        e = ref[k] - meas[k]
-        ed = ref[n + k] - meas[n + k]
-        a[k] = ref[2 * n + k] + params[k] * e + params[n + k] * ed
-        e2 += e * e
+    pd_accel_into(meas, ref, params[0:n], params[n:2 * n], 1.0, a)
     st = accel_tensions(meas[0:n], meas[n:2 * n], a, rob, ws[n:], out[0:m],
                         params[2 * n] > 0.5, params[2 * n + 1] > 0.5)
     out[m] = st
-    out[m + 1] = np.sqrt(e2)
+    out[m + 1] = pose_error_norm(meas, ref, n)
 
 
 def nonneg_gain(value: float | list[float], size: int, name: str) -> np.ndarray:

@@ -13,14 +13,19 @@ from typing import Literal
 import numpy as np
 from numba import njit
 
-from ..dynamics._kernels import (
-    ik_into,
-    platform_bias_into,
-    platform_mass_into,
-    twist_acc_from_pose_into,
-)
+from ..dynamics._kernels import twist_acc_from_pose_into
 from ..statics._kernels import icf_into, icf_workspace_size
-from .base import CommandKind, Controller, ControllerConfig, register_controller
+from ._kernels import ik_ws_size, inverse_dynamics_into, model_ik
+from .base import (
+    CommandKind,
+    Controller,
+    ControllerConfig,
+    register_controller,
+    rob_cable,
+    rob_m,
+    rob_motion,
+    rob_n,
+)
 
 
 class FeedforwardConfig(ControllerConfig):
@@ -31,63 +36,48 @@ class FeedforwardConfig(ControllerConfig):
 
 def wrench_ws_size(n: int, m: int) -> int:
     """Scratch of :func:`tensions_for_accel`."""
-    return 4 * m + 2 * n * m + 2 * n * n + 8 * n + 32 + icf_workspace_size(n, m)
+    return ik_ws_size(n, m) + n * n + 4 * n + icf_workspace_size(n, m)
 
 
 @njit(cache=True, inline="always")
 def tensions_for_accel(q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, rob: np.ndarray,
                        ws: np.ndarray, t: np.ndarray) -> int:
-    """Tensions (m,) making the model platform at ``(q, qd)`` accelerate by ``qdd`` (pose
-    coordinates); returns the ICF status (0 feasible, 1 infeasible, 2 rank deficient)."""
-    motion = int(rob[0])
-    n = int(rob[1])
-    m = int(rob[2])
-    o = 19 + 16 * m
-    geom = rob[19:o].reshape((m, 16))
-    tmin = rob[o + 4 * m:o + 5 * m]
-    tmax = rob[o + 5 * m:o + 6 * m]
-    j = 0
-    L = ws[j:j + m]
-    j += m
-    U = ws[j:j + 3 * m].reshape((m, 3))
-    j += 3 * m
-    W = ws[j:j + n * m].reshape((n, m))
-    j += n * m
+    """Tensions (m,) making the model platform at ``(q, qd)`` accelerate by ``qdd``.
+
+    ``f = M(q) nu_dot + h(q, nu)`` with ``nu = G q_d``, ``nu_dot = G q_dd + G_dot q_d``,
+    distributed with the improved closed form within the model's ``[t_min, t_max]``.
+
+    Parameters
+    ----------
+    q, qd, qdd : (n,) pose, pose rate and pose acceleration (pose coordinates).
+    rob : packed model robot. ws : (:func:`wrench_ws_size`,) scratch. t : (m,) output (N).
+
+    Returns
+    -------
+    int
+        ICF status: 0 feasible, 1 infeasible, 2 rank deficient.
+    """
+    n = rob_n(rob)
+    m = rob_m(rob)
+    _L, _U, W, R = model_ik(rob, q, ws)
+    j = ik_ws_size(n, m)
     M = ws[j:j + n * n].reshape((n, n))
     j += n * n
     nu = ws[j:j + n]
-    j += n
-    nud = ws[j:j + n]
-    j += n
-    h = ws[j:j + n]
-    j += n
-    f = ws[j:j + n]
-    j += n
-    p = ws[j:j + 3]
-    j += 3
-    R = ws[j:j + 9].reshape((3, 3))
-    j += 9
-    bw = ws[j:j + 3]
-    j += 3
-    iw = ws[j:]
-    ik_into(motion, q, geom, L, U, W, p, R, bw)
-    twist_acc_from_pose_into(motion, q, qd, qdd, nu, nud)
-    platform_mass_into(motion, R, rob[3], rob[4:7], rob[7:16].reshape((3, 3)), M)
-    platform_bias_into(motion, R, rob[3], rob[4:7], rob[7:16].reshape((3, 3)), rob[16:19],
-                       nu, h)
-    for a in range(n):
-        s = h[a]
-        for b in range(n):
-            s += M[a, b] * nud[b]
-        f[a] = s
-    return icf_into(W, f, tmin, tmax, t, iw)
+    nud = ws[j + n:j + 2 * n]
+    h = ws[j + 2 * n:j + 3 * n]
+    f = ws[j + 3 * n:j + 4 * n]
+    iw = ws[j + 4 * n:]
+    twist_acc_from_pose_into(rob_motion(rob), q, qd, qdd, nu, nud)
+    inverse_dynamics_into(rob, R, nu, nud, M, h, f)
+    return icf_into(W, f, rob_cable(rob, 4), rob_cable(rob, 5), t, iw)
 
 
 @njit(cache=True)
 def feedforward_step(t, dt, meas, ref, params, state, rob, ws, out):
     """Tensions from the reference's inverse dynamics; aux: ``[icf_status]``."""
-    n = int(rob[1])
-    m = int(rob[2])
+    n = rob_n(rob)
+    m = rob_m(rob)
     st = tensions_for_accel(ref[0:n], ref[n:2 * n], ref[2 * n:3 * n], rob, ws, out[0:m])
     out[m] = st
 

@@ -46,9 +46,18 @@ import numpy as np
 from numba import njit
 from pydantic import Field
 
-from ..dynamics._kernels import twist_acc_from_pose_into
-from ..kinematics._kernels import ik_into
-from .base import CommandKind, Controller, ControllerConfig, register_controller
+from ._kernels import clip, motor_angles_into, ref_cables_ws_size, reference_cables
+from .base import (
+    CommandKind,
+    Controller,
+    ControllerConfig,
+    meas_motor_angles,
+    meas_motor_speeds,
+    register_controller,
+    rob_cable,
+    rob_m,
+    rob_n,
+)
 from .computed_torque import nonneg_gain
 from .feedforward import tensions_for_accel, wrench_ws_size
 
@@ -157,44 +166,6 @@ class JointPIDConfig(ControllerConfig):
     tracking_time: float | None = Field(None, gt=0)
 
 
-@njit(cache=True, inline="always")
-def _ref_angles(ref: np.ndarray, rob: np.ndarray, ws: np.ndarray, th: np.ndarray,
-                thd: np.ndarray) -> None:
-    """Eq. (1) into ``th``, ``thd`` (m,); ``ws`` needs ``4 m + 2 n m + 2 n + 15``."""
-    motion = int(rob[0])
-    n = int(rob[1])
-    m = int(rob[2])
-    o = 19 + 16 * m
-    geom = rob[19:o].reshape((m, 16))
-    rd = rob[o:o + m]
-    gr = rob[o + 3 * m:o + 4 * m]
-    Lh = rob[o + 6 * m:o + 7 * m]
-    j = 0
-    L = ws[j:j + m]
-    j += m
-    U = ws[j:j + 3 * m].reshape((m, 3))
-    j += 3 * m
-    W = ws[j:j + n * m].reshape((n, m))
-    j += n * m
-    p = ws[j:j + 3]
-    j += 3
-    R = ws[j:j + 9].reshape((3, 3))
-    j += 9
-    bw = ws[j:j + 3]
-    j += 3
-    nu = ws[j:j + n]
-    j += n
-    nud = ws[j:j + n]
-    ik_into(motion, ref[0:n], geom, L, U, W, p, R, bw)
-    twist_acc_from_pose_into(motion, ref[0:n], ref[n:2 * n], ref[2 * n:3 * n], nu, nud)
-    for i in range(m):
-        s = 0.0
-        for a in range(n):
-            s -= W[a, i] * nu[a]
-        th[i] = gr[i] * (L[i] - Lh[i]) / rd[i]
-        thd[i] = gr[i] * s / rd[i]
-
-
 @njit(cache=True)
 def joint_pid_step(t, dt, meas, ref, params, state, rob, ws, out):
     """Eqs. (1)-(2); aux ``[max |e| (rad), integral_max]`` (+ ``icf_status`` with model ff).
@@ -202,34 +173,38 @@ def joint_pid_step(t, dt, meas, ref, params, state, rob, ws, out):
     ``params = [kp | ki | kd | tau_ff_const | u_min | u_max | amin | amax | tt (m each) |
     servo | ff_mode | back]``.
     """
-    n = int(rob[1])
-    m = int(rob[2])
+    n = rob_n(rob)
+    m = rob_m(rob)
     th = ws[0:m]
     thd = ws[m:2 * m]
     tff = ws[2 * m:3 * m]
-    rest = ws[3 * m:]
-    _ref_angles(ref, rob, rest, th, thd)
+    ld = ws[3 * m:4 * m]
+    rest = ws[4 * m:]
+    # eq. (1): the reference through the model IK, as motor angles
+    L = reference_cables(rob, ref, rest, ld)
+    motor_angles_into(rob, L, ld, th, thd)
     servo = params[9 * m] > 0.5
     ffm = int(params[9 * m + 1])
     back = params[9 * m + 2] > 0.5
-    ang = meas[3 * n + 3 * m:3 * n + 4 * m]
-    spd = meas[3 * n + 4 * m:3 * n + 5 * m]
+    ang = meas_motor_angles(meas, n, m)
+    spd = meas_motor_speeds(meas, n, m)
     emax = 0.0
     for i in range(m):
         emax = max(emax, abs(th[i] - ang[i]))
     out[m] = emax
     if servo:
         for i in range(m):
-            out[i] = min(max(th[i], params[6 * m + i]), params[7 * m + i])
+            out[i] = clip(th[i], params[6 * m + i], params[7 * m + i])
         out[m + 1] = 0.0
         out[m + 2] = 0.0
         return
     st = 0
     if ffm == 2:
-        o = 19 + 16 * m
+        rd = rob_cable(rob, 0)
+        gr = rob_cable(rob, 3)
         st = tensions_for_accel(ref[0:n], ref[n:2 * n], ref[2 * n:3 * n], rob, rest, tff)
         for i in range(m):
-            tff[i] = rob[o + i] * tff[i] / rob[o + 3 * m + i]
+            tff[i] = rd[i] * tff[i] / gr[i]
     else:
         for i in range(m):
             tff[i] = params[3 * m + i]
@@ -244,7 +219,7 @@ def joint_pid_step(t, dt, meas, ref, params, state, rob, ws, out):
         ed = thd[i] - spd[i]
         z = state[i] + dt * e
         u = tff[i] - (kp * e + ki * z + kd * ed)
-        uc = min(max(u, umin), umax)
+        uc = clip(u, umin, umax)
         if back:
             if ki > 0.0:
                 z = state[i] + dt * (e - (uc - u) / (ki * params[8 * m + i]))
@@ -269,7 +244,7 @@ class JointPID(Controller):
 
     def __init__(self, config: JointPIDConfig | dict, robot) -> None:
         super().__init__(config, robot)
-        # the command kind depends on the config (instance attribute shadows the class one)
+        # the command kind depends on the config (per-instance ``kind``, see Controller)
         self.kind = (CommandKind.MOTOR_ANGLE if self.config.output == "servo"
                      else CommandKind.TORQUE)
 
@@ -301,7 +276,7 @@ class JointPID(Controller):
             tt = np.where(ki > 0, kp / np.where(ki > 0, ki, 1.0), 1.0)
             tt = np.where(tt > 0, tt, 1.0)
         self.n_state = m
-        self.workspace_size = 3 * m + max(4 * m + 2 * n * m + 2 * n + 15, wrench_ws_size(n, m))
+        self.workspace_size = 4 * m + max(ref_cables_ws_size(n, m), wrench_ws_size(n, m))
         self.aux_names = ("angle_error_max", "integral_max", "icf_status")
         ffm = {"none": 0, "pretension": 1, "model": 2}[cfg.feedforward]
         return np.concatenate([kp, ki, kd, tff, u_min, u_max, amin, amax, tt,

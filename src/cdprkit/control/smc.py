@@ -41,7 +41,8 @@ import numpy as np
 from numba import njit
 from pydantic import Field
 
-from .base import CommandKind, Controller, ControllerConfig, register_controller
+from ._kernels import clip
+from .base import CommandKind, Controller, ControllerConfig, register_controller, rob_m, rob_n
 from .computed_torque import accel_tensions, accel_ws_size, nonneg_gain
 
 #: seed 000's gains (sec. 4): C12dx = 55000, C22dx = 150, K2dx = 150, Q2dx = 100 (x and y)
@@ -73,12 +74,7 @@ class SMCConfig(ControllerConfig):
 def smc_switch(s: float, phi: float) -> float:
     """``sign(s)`` for ``phi <= 0``, else ``sat(s / phi)``."""
     if phi > 0.0:
-        v = s / phi
-        if v > 1.0:
-            return 1.0
-        if v < -1.0:
-            return -1.0
-        return v
+        return clip(s / phi, -1.0, 1.0)
     if s > 0.0:
         return 1.0
     if s < 0.0:
@@ -92,8 +88,8 @@ def smc_step(t, dt, meas, ref, params, state, rob, ws, out):
 
     ``params = [c1 (n) | c2 (n) | k (n) | q (n) | phi (n) | velocity_products | winch]``.
     """
-    n = int(rob[1])
-    m = int(rob[2])
+    n = rob_n(rob)
+    m = rob_m(rob)
     a = ws[0:n]
     for j in range(n):
         c1 = params[j]

@@ -38,9 +38,19 @@ import numpy as np
 from numba import njit
 from pydantic import Field
 
-from ..dynamics._kernels import twist_acc_from_pose_into
-from ..kinematics._kernels import ik_into
-from .base import CommandKind, Controller, ControllerConfig, register_controller
+from ._kernels import clip, pose_error_norm, ref_cables_ws_size, reference_cables
+from .base import (
+    CommandKind,
+    Controller,
+    ControllerConfig,
+    meas_lengths,
+    meas_speeds,
+    meas_tensions,
+    register_controller,
+    rob_cable,
+    rob_m,
+    rob_n,
+)
 from .cascade import outer_pd_tensions, outer_ws_size, pretension_bounds, torque_limits
 from .computed_torque import nonneg_gain
 
@@ -75,46 +85,23 @@ def wave_step(t, dt, meas, ref, params, state, rob, ws, out):
 
     ``params = [kp | kv (n) | tlo | thi | kpl | kvl | Y | u_min | u_max (m) | ff | fff]``.
     """
-    motion = int(rob[0])
-    n = int(rob[1])
-    m = int(rob[2])
-    o = 19 + 16 * m
-    geom = rob[19:o].reshape((m, 16))
-    rd = rob[o:o + m]
-    gr = rob[o + 3 * m:o + 4 * m]
+    n = rob_n(rob)
+    m = rob_m(rob)
+    rd = rob_cable(rob, 0)
+    gr = rob_cable(rob, 3)
     b = 2 * n
     td = ws[0:m]
-    Ld = ws[m:2 * m]
-    Ldd = ws[2 * m:3 * m]
-    j = 3 * m
-    U = ws[j:j + 3 * m].reshape((m, 3))
-    j += 3 * m
-    W = ws[j:j + n * m].reshape((n, m))
-    j += n * m
-    p = ws[j:j + 3]
-    j += 3
-    R = ws[j:j + 9].reshape((3, 3))
-    j += 9
-    bw = ws[j:j + 3]
-    j += 3
-    nu = ws[j:j + n]
-    j += n
-    nud = ws[j:j + n]
-    j += n
+    Ldd = ws[m:2 * m]
     # desired lengths and speeds of the reference (model IK)
-    ik_into(motion, ref[0:n], geom, Ld, U, W, p, R, bw)
-    twist_acc_from_pose_into(motion, ref[0:n], ref[n:2 * n], ref[2 * n:3 * n], nu, nud)
-    for i in range(m):
-        s = 0.0
-        for a in range(n):
-            s -= W[a, i] * nu[a]
-        Ldd[i] = s
+    j = 2 * m
+    Ld = reference_cables(rob, ref, ws[j:], Ldd)
+    j += ref_cables_ws_size(n, m)
     st = outer_pd_tensions(meas, ref, params[0:n], params[n:2 * n], params[b + 7 * m] > 0.5,
                            params[b:b + m], params[b + m:b + 2 * m], rob, ws[j:], td)
     fff = params[b + 7 * m + 1]
-    L = meas[3 * n:3 * n + m]
-    Ldot = meas[3 * n + m:3 * n + 2 * m]
-    tau = meas[3 * n + 2 * m:3 * n + 3 * m]
+    L = meas_lengths(meas, n, m)
+    Ldot = meas_speeds(meas, n, m)
+    tau = meas_tensions(meas, n, m)
     if state[m] < 0.5:
         # first step after a reset: start the shift at the measured lengths (no jump from a
         # kinematic model error, as after homing)
@@ -132,14 +119,10 @@ def wave_step(t, dt, meas, ref, params, state, rob, ws, out):
         Lfd = Ldd[i] - Y * ef
         Uc = kpl * (Lf - L[i]) + kvl * (Lfd - Ldot[i])
         u = rd[i] / gr[i] * (fff * td[i] - Uc)
-        out[i] = min(max(u, params[b + 5 * m + i]), params[b + 6 * m + i])
+        out[i] = clip(u, params[b + 5 * m + i], params[b + 6 * m + i])
         lmax = max(lmax, abs(state[i]))
-    e2 = 0.0
-    for a in range(n):
-        e = ref[a] - meas[a]
-        e2 += e * e
     out[m] = st
-    out[m + 1] = np.sqrt(e2)
+    out[m + 1] = pose_error_norm(meas, ref, n)
     out[m + 2] = lmax
 
 
@@ -158,7 +141,7 @@ class WaveBased(Controller):
         tlo, thi = pretension_bounds(rb, cfg.pretension)
         lo, hi = torque_limits(rb, cfg.u_min, cfg.u_max)
         self.n_state = m + 1
-        self.workspace_size = 6 * m + n * m + 2 * n + 15 + outer_ws_size(n, m)
+        self.workspace_size = 2 * m + ref_cables_ws_size(n, m) + outer_ws_size(n, m)
         self.aux_names = ("icf_status", "error_norm", "length_shift_max")
         return np.concatenate([nonneg_gain(cfg.kp, n, "kp"), nonneg_gain(cfg.kv, n, "kv"),
                                tlo, thi, nonneg_gain(cfg.kp_length, m, "kp_length"),
