@@ -150,3 +150,19 @@ def test_console_script_exit_code_and_no_traceback(tmp_path):
                          text=True, check=False)
     assert bad.returncode == 2
     assert "Traceback" not in bad.stderr and "needs 2 values" in bad.stderr
+
+
+@pytest.mark.parametrize(("args", "needle"), [
+    (["ik", "planar4", "--pose", "0.5", "0.5"], "unexpected extra argument"),
+    (["ik", "planar4"], "Missing option '--pose'"),
+    (["nosuch"], "No such command 'nosuch'"),
+    (["fk", "planar4", "--lengths", "1,1,1,1", "--max-iter", "abc"], "--max-iter"),
+])
+def test_usage_errors_are_clean(capsys, args, needle):
+    msg = run_error(capsys, *args)
+    assert needle in msg
+
+
+def test_help_exits_zero(capsys):
+    assert main(["ik", "--help"]) == 0
+    assert "Inverse kinematics" in capsys.readouterr().out

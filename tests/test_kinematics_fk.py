@@ -60,8 +60,12 @@ def _well_posed(robot, q: np.ndarray) -> bool:
 def _round_trip(robot, q, guess, *, pose_tol=1e-7):
     L = _ik_or_skip(robot, q)
     res = fk(robot, L, guess)
-    assert res.converged, (q, guess, res)
-    assert res.residual <= 1e-10
+    assert res.residual <= 1e-10, (q, guess, res)
+    # converged = lengths matched AND inside the bounds; an under-actuated robot may find
+    # another pose with the same lengths, possibly outside the bounds (then not converged)
+    assert res.converged == bool(res.in_bounds)
+    if not robot.underactuated:
+        assert res.converged, (q, guess, res)
     # whatever pose it found reproduces the lengths (checked with the independent reference)
     np.testing.assert_allclose(ref.ik(robot, res.pose)[0], L, atol=1e-9)
     return res
@@ -237,3 +241,17 @@ def test_fk_from_motor_angles(robots):
         np.testing.assert_allclose(res.pose, Q, atol=1e-8)
         home = fk_from_motor_angles(robot, np.zeros(robot.n_cables), robot.home_pose + 1e-3)
         np.testing.assert_allclose(home.pose, robot.home_pose, atol=1e-8)
+
+
+def test_mirror_solution_outside_bounds_is_not_converged():
+    """A suspended robot has a mirror solution above its anchors: same lengths, not a pose."""
+    robot = lib("arascam")
+    q = np.array([0.0, 0.0, 2.0])
+    L = cable_lengths(robot, q)
+    res = fk(robot, L, [0.0, 0.0, 5.0])
+    assert res.residual < 1e-9  # the lengths match...
+    assert res.pose[2] > robot.anchors[:, 2].max()  # ...at the mirror pose above the anchors
+    assert not res.in_bounds and not res.converged
+    good = fk(robot, L, [0.0, 0.0, 2.5])
+    assert good.converged and good.in_bounds
+    np.testing.assert_allclose(good.pose, q, atol=1e-9)

@@ -1,8 +1,41 @@
-"""Cross-check against MuJoCo: spatial tendons between sites, pull-only tendon actuators.
+"""Cross-check against MuJoCo: spatial tendons between sites, pull-only tendon actuators/springs.
 
-A spatial point mass on 4 cables (slide joints x, y, z in MuJoCo) is driven by the same
-tension sequence in both simulators (rigid cables as tension sources, RK4, dt = 1 ms, command
-held per step). Tolerance: positions agree within 1e-7 m over 0.3 s.
+The same robot, driven by the same command sequence (replayed open loop by a Python
+controller, held per control period), follows the same trajectory in cdprkit and in MuJoCo
+(RK4 at the same step, gravity, no contacts). The MJCF builder and the conventions (tendon
+force sign, free-joint state, inertia frame, spring dead band) are in ``tests/mujoco_models.py``.
+
+What is compared, and the tolerances (measured maxima at the time of writing in brackets):
+
+1. Spatial point mass on 4 cables, tension sources (``rigid`` plant), 0.3 s at dt = 1 ms:
+   positions within 1e-7 m [~1e-14 m].
+2. Sign convention and equations of motion, statically: at the tension distribution of a pose
+   MuJoCo's acceleration vanishes (a cable tension is the tendon force ``-t``, motor
+   ``gear=-1``); for random twists and tensions cdprkit's ``forward_dynamics`` equals MuJoCo's
+   ``qacc`` (angular part rotated to world axes) within 1e-10 relative [~1e-14].
+3. 6-DOF rigid body on 8 cables (IPAnema 1 frame; platform with a centre of mass off the pose
+   origin and a full, non-diagonal inertia about it), time-varying tensions, initial twist,
+   0.5 s at dt = 1 ms: origin position within 1e-9 m [~1e-13 m], orientation (angle of
+   ``R_cdpr^T R_mujoco``) within 1e-9 rad [~5e-12 rad]. Both integrators are classical RK4,
+   but cdprkit integrates Z-Y-X Euler angles and MuJoCo a quaternion on the rotation group, so
+   the trajectories differ by O(dt^4) truncation terms: halving dt divides the orientation
+   difference by ~16 (asserted: by more than 8). The stated 1e-9 leaves a wide margin yet is
+   some 1e4 times below anything a wrong mass, inertia, centre of mass or sign would give.
+4. Elastic cables (``elastic`` plant, IPAnema 1, centre of mass at the origin): springs
+   ``EA / L0`` on the stretch ``L - L0`` only while stretched, in MuJoCo the tendon spring
+   ``stiffness = EA / L0`` with the dead band ``springlength = "0 L0"``, and cable damping
+   ``d / L0`` (same law on both sides: ``t = EA (L - L0) / L0 + d l_dot / L0``). The winches
+   are held: winch inertia 1e12 kg m^2 and zero motor torque (TORQUE command), so ``L0`` moves
+   by < 1e-12 m over the run (asserted). A wrench kick during the first 20 ms (MuJoCo
+   ``xfrc_applied``, equal to cdprkit's wrench about the origin because the centre of mass is
+   there), then 0.48 s of free oscillation:
+   a. undamped, kick large enough that cables go slack and re-tighten repeatedly;
+   b. damped (``d`` = 500 N s, every cable stays taut, as MuJoCo's tendon damping also acts
+      on a slack tendon while cdprkit's does not).
+   Position within 1e-9 m, orientation within 1e-9 rad, cable lengths within 1e-9 m and
+   tensions within 1e-4 N [~1e-12 m, ~1e-12 rad, ~1e-7 N]. The slack transitions (a kink in
+   the force) do not cost accuracy because both RK4s evaluate the same stage states up to the
+   O(dt^4) orientation difference.
 """
 
 from __future__ import annotations
@@ -12,65 +45,206 @@ import pytest
 
 mujoco = pytest.importorskip("mujoco")
 
+import mujoco_models as mm  # noqa: E402
 from cdprkit.control.base import CommandKind  # noqa: E402
+from cdprkit.dynamics.plants import forward_dynamics  # noqa: E402
+from cdprkit.kinematics import ik  # noqa: E402
+from cdprkit.kinematics.rotations import rot_zyx  # noqa: E402
+from cdprkit.model import load_robot  # noqa: E402
 from cdprkit.sim import simulate  # noqa: E402
+from cdprkit.statics import distribute  # noqa: E402
 
 
-def _mjcf(robot, q0, dt):
-    sites = "".join(f'<site name="a{i}" pos="{a[0]} {a[1]} {a[2]}" size="0.01"/>'
-                    for i, a in enumerate(robot.anchors))
-    tendons = "".join(f'<spatial name="t{i}"><site site="a{i}"/><site site="b"/></spatial>'
-                      for i in range(robot.n_cables))
-    acts = "".join(f'<motor tendon="t{i}" gear="-1" ctrllimited="true" ctrlrange="0 1000"/>'
-                   for i in range(robot.n_cables))
-    g = robot.gravity
-    return f"""<mujoco><option timestep="{dt}" integrator="RK4" gravity="{g[0]} {g[1]} {g[2]}"/>
-    <worldbody>{sites}
-      <body name="p" pos="0 0 0">
-        <joint name="x" type="slide" axis="1 0 0" ref="0"/>
-        <joint name="y" type="slide" axis="0 1 0"/>
-        <joint name="z" type="slide" axis="0 0 1"/>
-        <inertial pos="0 0 0" mass="{robot.mass}" diaginertia="1e-3 1e-3 1e-3"/>
-        <site name="b" pos="0 0 0" size="0.01"/>
-      </body></worldbody>
-    <tendon>{tendons}</tendon><actuator>{acts}</actuator></mujoco>"""
+class Replay:
+    """Open-loop Python controller: replays ``cmds[k]`` at the control instant ``t = k dt``."""
+
+    params = np.zeros(1)
+    workspace_size = 1
+    aux_names = ()
+
+    def __init__(self, kind: CommandKind, cmds: np.ndarray, dt: float) -> None:
+        self.kind = kind
+        self.cmds = cmds
+        self.dt = dt
+
+    def initial_state(self, meas, ref):
+        return np.zeros(1)
+
+    def step(self, t, dt_, meas, ref, params, state, rob, ws, out):
+        out[:] = self.cmds[round(t / self.dt)]
 
 
-def test_same_commands_same_trajectory(robots):
+def _pose(run, robot) -> np.ndarray:
+    return np.stack([run[d] for d in robot.dof_names], axis=1)
+
+
+def _simulate(robot, plant: str, controller: Replay, K: int, dt: float, q0, **extra):
+    sc = {"robot": robot.name, "duration": (K - 1) * dt, "control_rate": 1 / dt,
+          "plant": {"model": plant}, "controller": {"type": "feedforward"},
+          "initial": {"pose": list(map(float, q0))}, **extra}
+    run = simulate(sc, robot=robot, controller=controller)
+    assert run.termination["completed"], run.termination
+    assert len(run) == K
+    return run
+
+
+# --------------------------------------------------------------------------- point mass
+
+
+def test_point_mass_same_commands_same_trajectory(robots):
     r = robots["spatial_point"]
     dt, K = 1e-3, 301
     q0 = np.array([0.05, -0.03, 1.0])
-    from cdprkit.statics import distribute
-
     t_eq = distribute(r, q0).tensions
     k = np.arange(K)[:, None]
     cmds = t_eq * (1.0 + 0.1 * np.sin(2 * np.pi * k * dt * np.array([1.0, 2.0, 3.0, 1.5])))
-
-    class Sequence:
-        kind = CommandKind.TENSION
-        params = np.zeros(1)
-        workspace_size = 1
-        aux_names = ()
-
-        def initial_state(self, meas, ref):
-            return np.zeros(1)
-
-        def step(self, t, dt_, meas, ref, params, state, rob, ws, out):
-            out[:] = cmds[round(t / dt)]
-
-    run = simulate({"robot": "spatial_point", "duration": (K - 1) * dt,
-                    "control_rate": 1 / dt, "plant": {"model": "rigid"},
-                    "controller": {"type": "feedforward"}, "initial": {"pose": q0.tolist()}},
-                   robot=r, controller=Sequence())
-    model = mujoco.MjModel.from_xml_string(_mjcf(r, q0, dt))
+    run = _simulate(r, "rigid", Replay(CommandKind.TENSION, cmds, dt), K, dt, q0)
+    model = mujoco.MjModel.from_xml_string(mm.cable_mjcf(r, dt))
     data = mujoco.MjData(model)
-    data.qpos[:] = q0
+    mm.set_pose(model, data, q0)
     mj = np.empty((K, 3))
     for i in range(K):
         mj[i] = data.qpos
         data.ctrl[:] = cmds[i]
         mujoco.mj_step(model, data)
-    ours = np.stack([run["x"], run["y"], run["z"]], axis=1)
-    assert len(run) == K
+    ours = _pose(run, r)
     assert np.max(np.abs(ours - q0)) > 1e-3  # it moved
     np.testing.assert_allclose(ours, mj, atol=1e-7)
+
+
+# --------------------------------------------------------------------------- rigid body
+
+_PLATFORM = {"mass": 25.0, "com": [0.01, -0.02, 0.03],
+             "inertia": [[0.9, 0.05, -0.03], [0.05, 0.7, 0.04], [-0.03, 0.04, 0.5]]}
+_Q0 = np.array([0.1, -0.05, 1.0, 0.05, -0.03, 0.08])
+
+
+@pytest.fixture(scope="module")
+def body_robot():
+    """IPAnema 1 frame and cables, a platform whose COM is off the origin, full inertia."""
+    return load_robot("ipanema1").with_changes(platform=_PLATFORM)
+
+
+def test_sign_convention_and_equations_of_motion(body_robot):
+    r = body_robot
+    model = mujoco.MjModel.from_xml_string(mm.cable_mjcf(r, 1e-3))
+    data = mujoco.MjData(model)
+    t_eq = distribute(r, _Q0).tensions
+    mm.set_pose(model, data, _Q0)
+    data.ctrl[:] = t_eq
+    mujoco.mj_forward(model, data)
+    np.testing.assert_allclose(data.ten_length, ik(r, _Q0).lengths, rtol=0, atol=1e-12)
+    # static equilibrium: the tensions pull (tendon force -t), gravity is balanced
+    assert np.max(np.abs(data.qacc)) < 1e-9
+    R = rot_zyx(_Q0[3:])
+    rng = np.random.default_rng(4)
+    for _ in range(5):
+        twist = rng.normal(size=6) * np.array([0.3, 0.3, 0.3, 2.0, 2.0, 2.0])
+        t = t_eq * rng.uniform(0.3, 1.7, size=r.n_cables)
+        acc = forward_dynamics(r, _Q0, twist, t)
+        mm.set_pose(model, data, _Q0, twist)
+        data.ctrl[:] = t
+        mujoco.mj_forward(model, data)
+        mj = np.r_[data.qacc[:3], R @ data.qacc[3:]]  # MuJoCo: omega_dot in body axes
+        np.testing.assert_allclose(acc, mj, rtol=0, atol=1e-10 * np.max(np.abs(acc)))
+
+
+def _rigid_body_pair(r, dt: float, T: float = 0.5):
+    K = round(T / dt) + 1
+    t_eq = distribute(r, _Q0).tensions
+    k = np.arange(K)[:, None]
+    freq = np.array([1.0, 2.0, 3.0, 1.5, 2.5, 0.7, 1.8, 3.3])
+    phase = np.linspace(0.0, 2 * np.pi, r.n_cables, endpoint=False)
+    cmds = t_eq * (1.0 + 0.15 * np.sin(2 * np.pi * k * dt * freq + phase))
+    twist0 = np.array([0.05, -0.02, 0.03, 0.2, -0.3, 0.4])
+    run = _simulate(r, "rigid", Replay(CommandKind.TENSION, cmds, dt), K, dt, _Q0,
+                    initial={"pose": _Q0.tolist(), "twist": twist0.tolist()})
+    model = mujoco.MjModel.from_xml_string(mm.cable_mjcf(r, dt))
+    data = mujoco.MjData(model)
+    mm.set_pose(model, data, _Q0, twist0)
+    P, Rm = np.empty((K, 3)), np.empty((K, 3, 3))
+    for i in range(K):
+        P[i], Rm[i] = data.qpos[:3], mm.rotation(data)
+        data.ctrl[:] = cmds[i]
+        mujoco.mj_step(model, data)
+    ours = _pose(run, r)
+    assert run.events["slack_cable_steps"] == 0
+    dp = np.max(np.abs(ours[:, :3] - P))
+    dang = np.max(mm.rotation_angle(rot_zyx(ours[:, 3:]), Rm))
+    return ours, dp, dang
+
+
+def test_rigid_body_tension_sources_same_trajectory(body_robot):
+    ours, dp, dang = _rigid_body_pair(body_robot, 1e-3)
+    moved = np.max(np.abs(ours - _Q0), axis=0)
+    assert np.all(moved[:3] > 0.01) and np.all(moved[3:] > 0.04)  # it moved and turned
+    assert dp < 1e-9, dp
+    assert dang < 1e-9, dang
+    # the residual is RK4 truncation (Euler angles vs quaternion): O(dt^4)
+    _, dp2, dang2 = _rigid_body_pair(body_robot, 5e-4)
+    assert dang2 < dang / 8, (dang, dang2)
+    assert dp2 < 1e-9, dp2
+
+
+# --------------------------------------------------------------------------- elastic cables
+
+
+def _elastic_robot(damping: float):
+    """IPAnema 1 with held winches (huge drum inertia, no winch damping) and cable damping."""
+    base = load_robot("ipanema1")
+    cables = [dict(c, winch_inertia=1e12, winch_damping=0.0, damping=damping)
+              for c in base.spec.model_dump()["cables"]]
+    return base.with_changes(cables=cables)
+
+
+@pytest.mark.parametrize(("damping", "kick", "slack"), [
+    (0.0, [800.0, -600.0, 1200.0, 60.0, -40.0, 50.0], True),
+    (500.0, [150.0, -100.0, 200.0, 10.0, -8.0, 12.0], False),
+], ids=["undamped-slack", "damped-taut"])
+def test_elastic_free_oscillation(damping, kick, slack):
+    r = _elastic_robot(damping)
+    dt, T, t_kick = 1e-3, 0.5, 0.02
+    K = round(T / dt) + 1
+    q0 = np.array([0.1, -0.05, 1.0, 0.0, 0.0, 0.0])
+    hold = Replay(CommandKind.TORQUE, np.zeros((K, r.n_cables)), dt)
+    run = _simulate(r, "elastic", hold, K, dt, q0,
+                    disturbance={"wrench": kick, "start": 0.0, "stop": t_kick})
+    # unstretched lengths (pre-stretched to the static tensions at q0) stay put
+    L0 = r.home_lengths + r.drum_radius * run.signals("motor_angle_") / r.gear_ratio
+    assert np.max(np.abs(L0 - L0[0])) < 1e-12
+    L0 = L0[0]
+
+    model = mujoco.MjModel.from_xml_string(mm.cable_mjcf(r, dt, elastic_L0=L0))
+    data = mujoco.MjData(model)
+    mm.set_pose(model, data, q0)
+    body = model.body("p").id
+    P, Rm = np.empty((K, 3)), np.empty((K, 3, 3))
+    lengths, tens = np.empty((K, r.n_cables)), np.empty((K, r.n_cables))
+    k_spring = r.stiffness_EA / L0
+    for i in range(K):
+        mujoco.mj_forward(model, data)
+        P[i], Rm[i] = data.qpos[:3], mm.rotation(data)
+        lengths[i] = data.ten_length
+        taut = data.ten_length > L0
+        tens[i] = np.where(taut, k_spring * (data.ten_length - L0)
+                           + r.cable_damping / L0 * data.ten_velocity, 0.0)
+        data.xfrc_applied[body] = kick if i * dt < t_kick else 0.0
+        mujoco.mj_step(model, data)
+
+    ours = _pose(run, r)
+    moved = np.max(np.abs(ours - q0), axis=0)
+    assert np.all(moved[:3] > 1e-4) and np.all(moved[3:] > 1e-4)
+    slack_steps = run.events["slack_cable_steps"]
+    if slack:
+        assert slack_steps > 100 and run.events["slack_events"] > 10
+    else:
+        assert slack_steps == 0 and np.all(tens > 0.0)
+        # damped: the oscillation about q0 (still the equilibrium) decays
+        dev = np.linalg.norm(ours[:, :3] - q0[:3], axis=1)
+        assert np.max(dev[-100:]) < 0.3 * np.max(dev[:150])
+    dp = np.max(np.abs(ours[:, :3] - P))
+    dang = np.max(mm.rotation_angle(rot_zyx(ours[:, 3:]), Rm))
+    assert dp < 1e-9, dp
+    assert dang < 1e-9, dang
+    np.testing.assert_allclose(run.signals("length_"), lengths, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(run.signals("tension_"), tens, rtol=0, atol=1e-4)

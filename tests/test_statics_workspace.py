@@ -233,5 +233,10 @@ def test_plots_are_written_atomically(tmp_path) -> None:
                                                   if (tmp_path / p).exists())
     with pytest.raises(InputError, match="png"):
         plot_workspace(res, tmp_path / "ws.pdf")
-    with pytest.raises(InputError, match="does not exist"):
-        plot_workspace(res, tmp_path / "nope" / "ws.png")
+    # missing folders are created (as for every output file); a folder that cannot exist
+    # (its parent is a file) is a clear error, and nothing is left behind
+    plot_workspace(res, tmp_path / "new" / "ws.png")
+    assert (tmp_path / "new" / "ws.png").read_bytes()[:4] == b"\x89PNG"
+    (tmp_path / "file").write_text("x")
+    with pytest.raises(InputError, match="cannot write"):
+        plot_workspace(res, tmp_path / "file" / "ws.png")

@@ -16,10 +16,7 @@ from __future__ import annotations
 
 import base64
 import html
-import io
 import json
-import os
-import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -28,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
+from ..io.files import figure_png, to_jsonable, write_atomic
 from .metrics import cable_metrics, tracking_metrics
 
 CABLE_SIGNALS = (("length", "cable length (m)"), ("tension", "tension (N)"),
@@ -127,26 +125,7 @@ def load_run(path: str | Path) -> RunData:
 # ---------------------------------------------------------------------------- writing
 
 
-def _atomic_write(path: Path, data: bytes) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
-
-def _png(fig: Any) -> bytes:
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
-    import matplotlib.pyplot as plt
-
-    plt.close(fig)
-    return buf.getvalue()
 
 
 def _fig_path(runs: list[RunData]) -> Any:
@@ -310,9 +289,9 @@ def make_report(runs: Sequence[str | Path | RunData], out_dir: str | Path,
     written = []
     sections = []
     for key, caption, fig in figs:
-        data = _png(fig)
+        data = figure_png(fig)
         path = out / f"{key}.png"
-        _atomic_write(path, data)
+        write_atomic(path, data)
         written.append(path)
         sections.append(f"<figure><img alt='{key}' src='data:image/png;base64,"
                         f"{base64.b64encode(data).decode()}'><figcaption>{html.escape(caption)}"
@@ -332,15 +311,9 @@ ISE = &int;e&sup2;dt, IAE = &int;|e|dt, ITAE = &int;t|e|dt, MSE = ISE / duration
 <h2>Figures</h2>{''.join(sections)}</body></html>
 """
     html_path = out / "index.html"
-    _atomic_write(html_path, page.encode())
+    write_atomic(html_path, page.encode())
     metrics = {r.name: r.metrics for r in loaded}
-    _atomic_write(out / "metrics.json", json.dumps(_jsonable(metrics), indent=1).encode())
+    write_atomic(out / "metrics.json", json.dumps(to_jsonable(metrics), indent=1).encode())
     return {"html": html_path, "figures": written, "metrics": metrics}
 
 
-def _jsonable(obj: Any) -> Any:
-    if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, float | np.floating):
-        return float(obj) if np.isfinite(obj) else None
-    return obj

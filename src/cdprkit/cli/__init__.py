@@ -39,14 +39,14 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print_error("interrupted")
         return 130
-    except Exception as e:  # click usage errors
-        import click
-
-        if isinstance(e, click.exceptions.ClickException):
+    except typer.Exit as e:
+        return int(e.exit_code)
+    except Exception as e:
+        # Usage errors of the click layer under typer (missing option, extra argument,
+        # unknown command): typer ships its own copy of click, so test by behaviour.
+        if callable(getattr(e, "show", None)) and isinstance(getattr(e, "exit_code", None), int):
             e.show()
-            return e.exit_code
-        if isinstance(e, click.exceptions.Exit):
-            return e.exit_code
+            return int(e.exit_code)
         raise
     return 0
 

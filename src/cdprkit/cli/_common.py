@@ -12,6 +12,7 @@ from rich.console import Console
 from rich.table import Table
 
 from ..errors import InputError
+from ..io.files import to_jsonable
 from ..model import Robot, load_robot
 
 # Wide enough for the tables when the output is piped (rich falls back to 80 columns).
@@ -48,24 +49,6 @@ def parse_numbers(text: str | None, name: str) -> list[float] | None:
             raise InputError(f"{name}: {p!r} is not a finite number")
         out.append(v)
     return out
-
-
-def to_jsonable(obj: Any) -> Any:
-    """NumPy arrays and scalars to lists and floats (nan/inf become null)."""
-    if isinstance(obj, dict):
-        return {str(k): to_jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [to_jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return to_jsonable(obj.tolist())
-    if isinstance(obj, np.bool_ | bool):
-        return bool(obj)
-    if isinstance(obj, np.integer):
-        return int(obj)
-    if isinstance(obj, float | np.floating):
-        f = float(obj)
-        return f if math.isfinite(f) else None
-    return obj
 
 
 def print_json(obj: dict[str, Any]) -> None:

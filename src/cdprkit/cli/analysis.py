@@ -94,12 +94,12 @@ def trajectory(
     speed = np.linalg.norm(v[:, :r.motion.n_position], axis=1)
     acc = np.linalg.norm(a[:, :r.motion.n_position], axis=1)
     if csv is not None:
-        from ..analysis.report import _atomic_write
+        from ..io.files import write_atomic
 
         head = ",".join(["t", *r.dof_names, *[f"{n}_dot" for n in r.dof_names]])
         data = np.column_stack([t, q, v])
         lines = [head] + [",".join(f"{x:.10g}" for x in row) for row in data]
-        _atomic_write(csv, ("\n".join(lines) + "\n").encode())
+        write_atomic(csv, ("\n".join(lines) + "\n").encode())
     if plot is not None:
         _plot_trajectory(plot, t, q, r)
     summary = {"robot": r.name, "shape": shape, "dof_names": list(r.dof_names),
@@ -122,7 +122,7 @@ def _plot_trajectory(path: Path, t: np.ndarray, q: np.ndarray, robot: Any) -> No
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..analysis.report import _atomic_write, _png
+    from ..io.files import figure_png, write_atomic
 
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4.2))
     ax1.plot(q[:, 0], q[:, 1])
@@ -137,7 +137,7 @@ def _plot_trajectory(path: Path, t: np.ndarray, q: np.ndarray, robot: Any) -> No
         ax2.plot(t, q[:, j], label=n)
     ax2.set_xlabel("t (s)")
     ax2.legend(fontsize=8)
-    _atomic_write(path, _png(fig))
+    write_atomic(path, figure_png(fig))
 
 
 def report(

@@ -126,13 +126,14 @@ def fk_cmd(
     if closed_form:
         if g is not None:
             raise InputError("--guess has no meaning with --closed-form")
-        res = fk_closed_form(r, L)
+        res = fk_closed_form(r, L, tol=tol)
     else:
         res = fk(r, L, g, tol=tol, max_iter=max_iter) if motor_angles is None else \
             fk_from_motor_angles(r, th, g, tol=tol, max_iter=max_iter)
     if json_out:
         print_json({"robot": r.name, "pose": res.pose, "converged": bool(res.converged),
-                    "iterations": int(res.iterations), "residual": float(res.residual)})
+                    "iterations": int(res.iterations), "residual": float(res.residual),
+                    "in_bounds": bool(res.in_bounds), "unique": not r.underactuated})
         return
     npos = r.motion.n_position
     shown = [float(v) for v in res.pose[:npos]] + [float(np.rad2deg(v)) for v in res.pose[npos:]]
@@ -142,6 +143,15 @@ def fk_cmd(
     status = "[green]converged[/]" if res.converged else "[bold red]NOT converged[/]"
     console.print(f"{status} after {int(res.iterations)} iterations, largest length residual "
                   f"{float(res.residual):.3g} m")
+    if not res.in_bounds:
+        console.print("[yellow]the solution lies outside the robot's bounds (a mirror or "
+                      "spurious solution?); try another --guess[/]")
+    elif not res.converged:
+        console.print("[yellow]inconsistent lengths (measured?): raise --tol to their "
+                      "accuracy[/]")
+    if r.underactuated:
+        console.print("[yellow]under-actuated robot: the lengths do not determine the pose; "
+                      "this is one pose with these lengths[/]")
 
 
 def register(app: typer.Typer) -> None:

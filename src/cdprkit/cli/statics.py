@@ -21,7 +21,9 @@ WrenchOpt = Annotated[str | None, typer.Option(
     "added to the platform weight.")]
 NoGravityOpt = Annotated[bool, typer.Option(
     "--no-gravity", help="Leave the platform weight out (pure wrench capability).")]
-FminOpt = Annotated[float | None, typer.Option("--fmin", help="Minimum tension, all cables (N).")]
+FminOpt = Annotated[float | None, typer.Option(
+    "--fmin", help="Minimum tension, all cables (N); 0 is allowed for the classical "
+    "workspace definitions (robot files require t_min > 0).")]
 FmaxOpt = Annotated[float | None, typer.Option("--fmax", help="Maximum tension, all cables (N).")]
 
 PROGRESS_MIN_POINTS = 500_000
@@ -55,10 +57,14 @@ def tensions(
     w = parse_numbers(wrench, "--wrench")
     res = distribute(r, q, w, method=method, gravity=not no_gravity, t_min=fmin, t_max=fmax)
     if json_out:
-        print_json({"robot": r.name, "pose": q, **res.as_dict()})
+        print_json({"robot": r.name, "pose": q, **res.as_dict(), "requested_method": method})
         return
     rows = [[name, float(res.tensions[i])] for i, name in enumerate(r.cable_names)]
     console.print(table(f"tensions of {r.name} ({res.method})", ["cable", "tension (N)"], rows))
+    if res.method != method:
+        console.print(f"[yellow]note:[/] {r.name} is under-actuated ({r.n_cables} cables, "
+                      f"{r.n_dof} DOF): --method {method} was replaced by {res.method}",
+                      highlight=False)
     if res.feasible:
         console.print(f"[green]feasible[/], wrench residual {res.residual:.3g}")
     else:

@@ -13,8 +13,10 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from .._views import view2d
 from ..dynamics._kernels import platform_bias_into, platform_mass_into, twist_acc_from_pose_into
 from ..kinematics._kernels import ik_into
+from ..statics._kernels import INFEASIBLE, RANK_DEFICIENT, icf_into
 from .base import (
     rob_cable,
     rob_com,
@@ -34,6 +36,35 @@ from .base import (
 def clip(x: float, lo: float, hi: float) -> float:
     """Saturation ``min(max(x, lo), hi)`` (torque, setpoint and integrator limits)."""
     return min(max(x, lo), hi)
+
+
+@njit(cache=True, inline="always")
+def saturated_icf(W: np.ndarray, f: np.ndarray, t_min: np.ndarray, t_max: np.ndarray,
+                  t: np.ndarray, ws: np.ndarray) -> int:
+    """Tension command of the improved closed form, always within ``[t_min, t_max]``.
+
+    :func:`cdprkit.statics._kernels.icf_into` (same arguments); when it reports infeasible,
+    its last attempt (which may violate the bounds, even go negative) is saturated to
+    ``[t_min, t_max]`` (a best-effort command that no longer produces ``f`` exactly); when
+    ``W`` is rank deficient (or ``m < n``) ``t`` is the mid-range ``(t_min + t_max) / 2``.
+    Non-finite values are left as they are (the loop stops on a non-finite command).
+
+    Returns
+    -------
+    int
+        The ICF status, unchanged: 0 feasible, 1 infeasible (saturated), 2 rank deficient.
+    """
+    st = icf_into(W, f, t_min, t_max, t, ws)
+    if st == INFEASIBLE:
+        for i in range(t.shape[0]):
+            if t[i] < t_min[i]:
+                t[i] = t_min[i]
+            elif t[i] > t_max[i]:
+                t[i] = t_max[i]
+    elif st == RANK_DEFICIENT:
+        for i in range(t.shape[0]):
+            t[i] = 0.5 * (t_min[i] + t_max[i])
+    return st
 
 
 @njit(cache=True, inline="always")
@@ -130,12 +161,12 @@ def model_ik(rob: np.ndarray, q: np.ndarray, ws: np.ndarray):
     n = rob_n(rob)
     m = rob_m(rob)
     L = ws[0:m]
-    U = ws[m:4 * m].reshape((m, 3))
+    U = view2d(ws[m:4 * m], m, 3)
     j = 4 * m
-    W = ws[j:j + n * m].reshape((n, m))
+    W = view2d(ws[j:j + n * m], n, m)
     j += n * m
     p = ws[j:j + 3]
-    R = ws[j + 3:j + 12].reshape((3, 3))
+    R = view2d(ws[j + 3:j + 12], 3, 3)
     bw = ws[j + 12:j + 15]
     ik_into(rob_motion(rob), q, rob_geom(rob), L, U, W, p, R, bw)
     return L, U, W, R

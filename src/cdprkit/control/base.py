@@ -40,6 +40,7 @@ import numpy as np
 from numba import njit
 from pydantic import BaseModel, ConfigDict, ValidationError
 
+from .._views import view2d
 from ..errors import ConfigError, UnknownNameError
 from ..model.robot import Robot
 
@@ -205,7 +206,7 @@ def rob_com(rob: np.ndarray) -> np.ndarray:
 @njit(cache=True, inline="always")
 def rob_inertia(rob: np.ndarray) -> np.ndarray:
     """Inertia (3, 3) about the centre of mass, platform axes (kg m^2)."""
-    return rob[7:16].reshape((3, 3))
+    return view2d(rob[7:16], 3, 3)
 
 
 @njit(cache=True, inline="always")
@@ -218,7 +219,7 @@ def rob_gravity(rob: np.ndarray) -> np.ndarray:
 def rob_geom(rob: np.ndarray) -> np.ndarray:
     """Packed geometry (m, 16) for :func:`cdprkit.kinematics._kernels.ik_into`."""
     m = int(rob[2])
-    return rob[ROB_HEADER:ROB_HEADER + 16 * m].reshape((m, 16))
+    return view2d(rob[ROB_HEADER:ROB_HEADER + 16 * m], m, 16)
 
 
 @njit(cache=True, inline="always")

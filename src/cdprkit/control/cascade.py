@@ -38,8 +38,16 @@ from typing import Literal
 import numpy as np
 from numba import njit
 
-from ..statics._kernels import gravity_wrench_into, icf_into, icf_workspace_size
-from ._kernels import clip, ik_ws_size, model_ik, model_mass_into, pose_error_norm
+from .._views import view2d
+from ..statics._kernels import gravity_wrench_into, icf_workspace_size
+from ._kernels import (
+    clip,
+    ik_ws_size,
+    model_ik,
+    model_mass_into,
+    pose_error_norm,
+    saturated_icf,
+)
 from .base import (
     CommandKind,
     Controller,
@@ -72,7 +80,9 @@ def outer_pd_tensions(meas: np.ndarray, ref: np.ndarray, kp: np.ndarray, kv: np.
 
     ``f_d = Kp (x_d - x) + Kv (x_d_dot - x_dot) - w_g(x) [+ M(x) x_d_ddot]`` (eq. 12 of the
     module docstring, ``w_g`` from :func:`cdprkit.statics._kernels.gravity_wrench_into`),
-    distributed with :func:`cdprkit.statics._kernels.icf_into` within ``[tlo, thi]``.
+    distributed with :func:`cdprkit.statics._kernels.icf_into` within ``[tlo, thi]``
+    (through :func:`cdprkit.control._kernels.saturated_icf`: an infeasible result is
+    saturated to ``[tlo, thi]``, a rank-deficient one is the midpoint, the pretension).
 
     Parameters
     ----------
@@ -94,7 +104,7 @@ def outer_pd_tensions(meas: np.ndarray, ref: np.ndarray, kp: np.ndarray, kv: np.
     q = meas[0:n]
     _L, _U, W, R = model_ik(rob, q, ws)
     j = ik_ws_size(n, m)
-    M = ws[j:j + n * n].reshape((n, n))
+    M = view2d(ws[j:j + n * n], n, n)
     j += n * n
     wg = ws[j:j + n]
     f = ws[j + n:j + 2 * n]
@@ -109,7 +119,7 @@ def outer_pd_tensions(meas: np.ndarray, ref: np.ndarray, kp: np.ndarray, kv: np.
             for b in range(n):
                 s += M[a, b] * ref[2 * n + b]
             f[a] += s
-    return float(icf_into(W, f, tlo, thi, td, iw))
+    return float(saturated_icf(W, f, tlo, thi, td, iw))
 
 
 def pretension_bounds(robot, pretension: float | list[float] | None) -> tuple[np.ndarray,

@@ -41,8 +41,8 @@ from ..dynamics._kernels import (
     plant_ws_size,
     twist_acc_from_pose_into,
 )
-from ..statics._kernels import icf_into, icf_workspace_size
-from ._kernels import inverse_dynamics_into, pd_accel_into, pose_error_norm
+from ..statics._kernels import icf_workspace_size
+from ._kernels import inverse_dynamics_into, pd_accel_into, pose_error_norm, saturated_icf
 from .base import (
     CommandKind,
     Controller,
@@ -89,8 +89,9 @@ def accel_tensions(q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, rob: np.ndarr
     Returns
     -------
     int
-        Status of the tension distribution: 0 feasible, 1 infeasible (``t`` is the clamped
-        attempt), 2 rank-deficient structure matrix.
+        Status of the tension distribution (:func:`cdprkit.control._kernels.saturated_icf`):
+        0 feasible, 1 infeasible (the distributed part of ``t`` is the last ICF attempt
+        saturated to ``[t_min, t_max]``), 2 rank-deficient structure matrix (mid-range).
     """
     motion = rob_motion(rob)
     n = rob_n(rob)
@@ -115,7 +116,7 @@ def accel_tensions(q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, rob: np.ndarr
             f[a] = 0.0
         vel = f
     inverse_dynamics_into(rob, R, vel, nud, M, h, f)
-    st = icf_into(W, f, rob_cable(rob, 4), rob_cable(rob, 5), t, iw)
+    st = saturated_icf(W, f, rob_cable(rob, 4), rob_cable(rob, 5), t, iw)
     if winch:
         for i in range(m):
             r2 = rd[i] * rd[i]

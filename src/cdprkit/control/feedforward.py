@@ -13,9 +13,10 @@ from typing import Literal
 import numpy as np
 from numba import njit
 
+from .._views import view2d
 from ..dynamics._kernels import twist_acc_from_pose_into
-from ..statics._kernels import icf_into, icf_workspace_size
-from ._kernels import ik_ws_size, inverse_dynamics_into, model_ik
+from ..statics._kernels import icf_workspace_size
+from ._kernels import ik_ws_size, inverse_dynamics_into, model_ik, saturated_icf
 from .base import (
     CommandKind,
     Controller,
@@ -45,7 +46,10 @@ def tensions_for_accel(q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, rob: np.n
     """Tensions (m,) making the model platform at ``(q, qd)`` accelerate by ``qdd``.
 
     ``f = M(q) nu_dot + h(q, nu)`` with ``nu = G q_d``, ``nu_dot = G q_dd + G_dot q_d``,
-    distributed with the improved closed form within the model's ``[t_min, t_max]``.
+    distributed with the improved closed form within the model's ``[t_min, t_max]``
+    (:func:`cdprkit.control._kernels.saturated_icf`: an infeasible distribution is saturated
+    to the bounds, a rank-deficient one gives the mid-range, so ``t`` always lies in
+    ``[t_min, t_max]``).
 
     Parameters
     ----------
@@ -55,13 +59,14 @@ def tensions_for_accel(q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, rob: np.n
     Returns
     -------
     int
-        ICF status: 0 feasible, 1 infeasible, 2 rank deficient.
+        ICF status: 0 feasible, 1 infeasible (``t`` saturated to the bounds), 2 rank
+        deficient (``t`` the mid-range).
     """
     n = rob_n(rob)
     m = rob_m(rob)
     _L, _U, W, R = model_ik(rob, q, ws)
     j = ik_ws_size(n, m)
-    M = ws[j:j + n * n].reshape((n, n))
+    M = view2d(ws[j:j + n * n], n, n)
     j += n * n
     nu = ws[j:j + n]
     nud = ws[j + n:j + 2 * n]
@@ -70,7 +75,7 @@ def tensions_for_accel(q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, rob: np.n
     iw = ws[j + 4 * n:]
     twist_acc_from_pose_into(rob_motion(rob), q, qd, qdd, nu, nud)
     inverse_dynamics_into(rob, R, nu, nud, M, h, f)
-    return icf_into(W, f, rob_cable(rob, 4), rob_cable(rob, 5), t, iw)
+    return saturated_icf(W, f, rob_cable(rob, 4), rob_cable(rob, 5), t, iw)
 
 
 @njit(cache=True)

@@ -17,8 +17,10 @@ pay out, i.e. a negative reel-in torque). ``tau_ff`` is ``feedforward``:
 ``none``; ``pretension`` (default) the torque ``r t_pre / g`` that holds every cable at the
 pretension ``t_pre`` (a joint PID alone leaves the internal force of a redundant robot
 undetermined); ``model`` the torques of the reference's inverse dynamics distributed over the
-cables (:func:`cdprkit.control.feedforward.tensions_for_accel`). Output limits default to
-the torques of the tension limits, ``[r t_min / g, r t_max / g]``. Anti-windup: ``clamping``
+cables (:func:`cdprkit.control.feedforward.tensions_for_accel`; where the structure matrix is
+rank deficient, e.g. fewer cables than DOF, the pretension torque instead). Output limits
+default to the torques of the tension limits, ``[r t_min / g, r t_max / g]``. Anti-windup:
+``clamping``
 (conditional integration: the integrator does not move in the direction that deepens the
 saturation) or ``back_calculation`` (``z += dt (e - (tau_cmd - tau) / (Ki Tt))``, note the
 sign of (2)), Astrom & Hagglund, *Advanced PID Control*, 2006, sec. 3.5.
@@ -204,7 +206,10 @@ def joint_pid_step(t, dt, meas, ref, params, state, rob, ws, out):
         gr = rob_cable(rob, 3)
         st = tensions_for_accel(ref[0:n], ref[n:2 * n], ref[2 * n:3 * n], rob, rest, tff)
         for i in range(m):
-            tff[i] = rd[i] * tff[i] / gr[i]
+            if st == 2:  # no distribution (rank deficient, m < n): the pretension torque
+                tff[i] = params[3 * m + i]
+            else:
+                tff[i] = rd[i] * tff[i] / gr[i]
     else:
         for i in range(m):
             tff[i] = params[3 * m + i]
@@ -261,7 +266,8 @@ class JointPID(Controller):
         tmin, tmax = np.asarray(rb.t_min, float), np.asarray(rb.t_max, float)
         pre = (tmin + 0.05 * (tmax - tmin) if cfg.pretension is None
                else nonneg_gain(cfg.pretension, m, "pretension"))
-        tff = r * pre / g if cfg.feedforward == "pretension" else np.zeros(m)
+        # "model" keeps the pretension torque as its fallback where the distribution fails
+        tff = r * pre / g if cfg.feedforward in ("pretension", "model") else np.zeros(m)
         u_min = r * tmin / g if cfg.u_min is None else _vec(cfg.u_min, m, "u_min")
         u_max = r * tmax / g if cfg.u_max is None else _vec(cfg.u_max, m, "u_max")
         if np.any(u_min >= u_max):

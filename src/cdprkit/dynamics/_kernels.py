@@ -25,12 +25,9 @@ of that evaluation.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, types
-from numba.core import cgutils
-from numba.core.imputils import impl_ret_borrowed
-from numba.extending import intrinsic
-from numba.np.arrayobj import make_array, populate_array
+from numba import njit
 
+from .._views import borrow, view2d  # view2d also re-exported from here
 from ..kinematics import _kernels as _kin
 from ..kinematics._kernels import _column, pose_to_frame
 
@@ -38,37 +35,6 @@ from ..kinematics._kernels import _column, pose_to_frame
 # non-inlined numba call with array arguments costs ~30 ns of reference counting)
 cable_one = njit(inline="always")(_kin.cable_one.py_func)
 _cholesky_solve = njit(inline="always")(_kin._cholesky_solve.py_func)
-
-
-@intrinsic
-def view2d(typingctx, a, rows, cols):
-    """``view2d(a, rows, cols)``: a C-contiguous (rows, cols) view of the 1-D contiguous
-    array ``a`` (``a[:rows * cols].reshape((rows, cols))`` without the cost).
-
-    numba's ``reshape`` calls a C helper (~20-50 ns per call, it cannot be optimised away);
-    this builds the array struct directly (no call, no allocation). The caller guarantees
-    ``rows * cols <= a.shape[0]`` (no check).
-    """
-    if not (isinstance(a, types.Array) and a.ndim == 1 and a.layout == "C"):
-        return None
-    if not (isinstance(rows, types.Integer) and isinstance(cols, types.Integer)):
-        return None
-    rt = types.Array(a.dtype, 2, "C")
-    sig = rt(a, rows, cols)
-
-    def codegen(context, builder, sig, args):
-        src = make_array(sig.args[0])(context, builder, args[0])
-        dst = make_array(rt)(context, builder)
-        nr = context.cast(builder, args[1], sig.args[1], types.intp)
-        nc = context.cast(builder, args[2], sig.args[2], types.intp)
-        isz = context.get_constant(types.intp,
-                                   context.get_abi_sizeof(context.get_data_type(a.dtype)))
-        populate_array(dst, data=src.data, shape=cgutils.pack_array(builder, [nr, nc]),
-                       strides=cgutils.pack_array(builder, [builder.mul(nc, isz), isz]),
-                       itemsize=src.itemsize, meminfo=src.meminfo, parent=src.parent)
-        return impl_ret_borrowed(context, builder, rt, dst._getvalue())
-
-    return sig, codegen
 
 
 @njit(cache=True, inline="always")
@@ -329,6 +295,7 @@ def cable_state_into(motion: int, q: np.ndarray, nu: np.ndarray, geom: np.ndarra
     """
     n = q.shape[0]
     m = geom.shape[0]
+    q, nu, geom, ws = borrow(q), borrow(nu), borrow(geom), borrow(ws)
     (L, ld, _t, _tau, _slack, lvp, U, W, _A, _b, _acc, qd, _h, p, R, bw, sc, q2,
      _ntmp, _A0) = _views(ws, n, m)
     ik_into(motion, q, geom, L, U, W, p, R, bw)
@@ -460,6 +427,9 @@ def _rhs(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
     the spring part) plus the same damping force, so that the undamped model is exactly
     conservative (Lagrange's equations of ``V``); ``J theta_dd = r f_drum - g tau - C theta_d``.
     """
+    # no reference counting of the many views below (the caller owns the arrays)
+    x, cmd, wext, rob = borrow(x), borrow(cmd), borrow(wext), borrow(rob)
+    pc, xdot, ws = borrow(pc), borrow(xdot), borrow(ws)
     motion = int(rob[0])
     n = int(rob[1])
     m = int(rob[2])

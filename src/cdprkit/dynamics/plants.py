@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from typing import Literal
+from typing import Annotated, Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
@@ -51,7 +51,8 @@ class PlantConfig(BaseModel):
     model_config = ConfigDict(extra="forbid")
     model: PlantName = "rigid_winch"
     integrator: Literal["rk4", "semi_implicit_euler"] = "rk4"
-    substeps: int | Literal["auto"] = 1
+    substeps: Annotated[int, Field(ge=1)] | Literal["auto"] = Field(
+        1, description="integration steps per control period (>= 1) or 'auto'")
     stable_step: Literal["error", "warn", "off"] = "error"
 
 
@@ -110,8 +111,139 @@ def largest_stable_step(robot: Robot, pose: np.ndarray, integrator: str = "rk4")
     return (2.5 if integrator == "rk4" else 2.0) / wmax
 
 
-def check_step(robot: Robot, pose: np.ndarray, plant: PlantConfig, dt: float) -> int:
-    """Number of substeps per control period; refuses (or warns about) unstable steps."""
+def _platform_mass(robot: Robot, pose: np.ndarray) -> np.ndarray:
+    """Platform mass matrix ``M(q)`` (n, n) of the robot at ``pose``."""
+    from ..kinematics.rotations import rot_zyx
+
+    if robot.motion.code == 3:
+        R = rot_zyx(pose[3:6])
+    elif robot.motion.code == 1:
+        c, s = math.cos(pose[2]), math.sin(pose[2])
+        R = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]])
+    else:
+        R = np.eye(3)
+    rob = pack_robot(robot)
+    n = robot.n_dof
+    Mp = np.zeros((n, n))
+    K.platform_mass_into(robot.motion.code, R, robot.mass, rob[4:7], rob[7:16].reshape(3, 3),
+                         Mp)
+    return Mp
+
+
+def _rk4_ray_limit(lam: complex) -> float:
+    """Largest ``h`` with ``|R(h' lam)| <= 1`` for every ``h' <= h`` (RK4's stability
+    function ``R(z) = 1 + z + z^2/2 + z^3/6 + z^4/24``); ``inf`` for ``lam = 0``."""
+    a = abs(lam)
+    if a == 0.0:
+        return math.inf
+    s = np.linspace(0.0, 3.0, 30001)[1:]
+    z = s * (lam / a)
+    R = np.abs(1 + z + z * z / 2 + z ** 3 / 6 + z ** 4 / 24)
+    bad = np.nonzero(R > 1.0 + 1e-9)[0]
+    if bad.size == 0:
+        return math.inf  # not reached for the left half plane (|R| grows beyond |z| ~ 2.8)
+    return float(s[bad[0] - 1] if bad[0] > 0 else 0.0) / a
+
+
+def largest_stable_step_winch(robot: Robot, pose: np.ndarray, integrator: str = "rk4",
+                              actuator: ActuatorConfig | None = None,
+                              servo: bool = False) -> float:
+    """Largest step (s) for which the ``rigid_winch`` plant linearised at ``pose`` stays
+    stable (``inf`` when nothing limits it).
+
+    Notes
+    -----
+    With rigid cables the winches add ``D_J = diag(J / r^2)`` to the mass and
+    ``D_C = diag(C / r^2)`` as a damper (docstring of :func:`cdprkit.dynamics._kernels._rhs`);
+    a position servo (``servo``, MOTOR_ANGLE / LENGTH commands) adds the stiffness
+    ``g^2 kp / r^2`` and damping ``g^2 kd / r^2`` per cable::
+
+        M = M_p + W D_J W^T,   D = W (D_C + D_kd) W^T,   K = W D_kp W^T
+
+    For ``x_dd = -M^-1 (K x + D x_d)`` RK4 is stable while ``h lambda`` stays in its
+    stability region for every eigenvalue ``lambda`` of ``[[0, I], [-M^-1 K, -M^-1 D]]`` (on
+    the negative real axis ``h |lambda| < 2.785``: the winch damping alone gives
+    ``lambda = -eig(M^-1 D)``); the result keeps a 10 % margin. Semi-implicit Euler: the
+    spectral radius of its one-step matrix must stay <= 1 (``h eig(M^-1 D) <= 2`` without
+    stiffness). A light platform on winches without inertia (``J = 0``) makes ``M^-1 D``
+    large.
+    """
+    import scipy.linalg
+
+    from ..kinematics import ik
+
+    a = actuator or ActuatorConfig()
+    W = ik(robot, pose, check_bounds=False).structure_matrix
+    n = W.shape[0]
+    r2 = robot.drum_radius ** 2
+    g2 = robot.gear_ratio ** 2
+    dj = robot.winch_inertia / r2
+    dc = robot.winch_damping / r2 + (g2 * a.kd / r2 if servo else 0.0)
+    dk = g2 * a.kp / r2 if servo else np.zeros_like(dj)
+    M = _platform_mass(robot, pose) + (W * dj) @ W.T
+    try:
+        MiD = np.linalg.solve(M, (W * dc) @ W.T)
+        MiK = np.linalg.solve(M, (W * dk) @ W.T)
+    except np.linalg.LinAlgError:
+        raise SimulationError("the rigid_winch mass matrix is singular at the initial pose "
+                              "(platform mass and inertia must be > 0)") from None
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-MiK, -MiD]])
+    lams = scipy.linalg.eigvals(A)
+    rate = float(np.max(np.abs(lams)))
+    if not math.isfinite(rate):
+        raise SimulationError("the rigid_winch model is singular at the initial pose")
+    if rate <= 0.0:
+        return math.inf
+    if integrator == "rk4":
+        return 0.9 * min(_rk4_ray_limit(complex(lam)) for lam in lams)
+    eye = np.eye(n)
+
+    def unstable(h: float) -> bool:
+        P = np.block([[eye - h * h * MiK, h * (eye - h * MiD)], [-h * MiK, eye - h * MiD]])
+        return float(np.max(np.abs(np.linalg.eigvals(P)))) > 1.0 + 1e-9
+
+    lo, hi = 0.0, 0.5 / rate
+    while not unstable(hi):
+        lo, hi = hi, 2.0 * hi
+        if hi > 1e3 / rate:
+            return math.inf
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if unstable(mid) else (mid, hi)
+    return lo
+
+
+def _refuse_step(plant: PlantConfig, dt: float, nsub: int, hmax: float, what: str) -> None:
+    h = dt / nsub
+    if h > hmax and plant.stable_step != "off":
+        msg = (f"integration step {h:.3g} s is too large for the {what}: the largest "
+               f"stable {plant.integrator} step is {hmax:.3g} s; use plant.substeps >= "
+               f"{math.ceil(dt / hmax)} (or 'auto') or a higher control rate")
+        if plant.stable_step == "error":
+            raise SimulationError(msg)
+        warnings.warn(msg, RuntimeWarning, stacklevel=4)
+
+
+def check_step(robot: Robot, pose: np.ndarray, plant: PlantConfig, dt: float, *,
+               actuator: ActuatorConfig | None = None, servo: bool = False) -> int:
+    """Number of substeps per control period; refuses (or warns about) unstable steps.
+
+    ``elastic``: the cable stiffness (:func:`largest_stable_step`); ``rigid_winch``: the winch
+    damping and, with ``servo`` (motor-angle or length commands), the servo gains of
+    ``actuator`` (:func:`largest_stable_step_winch`); ``rigid`` has no such limit.
+    """
+    if plant.substeps != "auto" and int(plant.substeps) < 1:
+        raise InputError("plant.substeps must be >= 1 or 'auto'")
+    if plant.model == "rigid_winch":
+        if plant.stable_step == "off" and plant.substeps != "auto":
+            return int(plant.substeps)
+        hmax = largest_stable_step_winch(robot, pose, plant.integrator, actuator, servo)
+        if plant.substeps == "auto":
+            return max(1, math.ceil(dt / hmax)) if math.isfinite(hmax) else 1
+        nsub = int(plant.substeps)
+        _refuse_step(plant, dt, nsub, hmax, "winch damping (rigid_winch plant: damping "
+                     "C / r^2 over the platform and drum inertia)")
+        return nsub
     if plant.model != "elastic":
         return 1 if plant.substeps == "auto" else int(plant.substeps)
     if np.any(robot.winch_inertia <= 0):
@@ -143,7 +275,7 @@ def forward_dynamics(robot: Robot, pose: object, twist: object, tensions: object
     Parameters
     ----------
     pose : (n,) m, rad.  twist : (n,) ``(v, omega)`` of the platform origin, world frame.
-    tensions : (m,) N (>= 0; negative values are treated as slack, 0).
+    tensions : (m,) N, finite and >= 0 (cables only pull; negative values are refused).
     wrench : (n,) external wrench without gravity (N, N m); default zero.
 
     Returns
@@ -154,13 +286,19 @@ def forward_dynamics(robot: Robot, pose: object, twist: object, tensions: object
 
     def vec(v: object, k: int, name: str) -> np.ndarray:
         a = np.asarray(v, float).reshape(-1)
-        if a.shape[0] != k or not np.all(np.isfinite(a)):
+        if a.shape[0] != k:
             raise InputError(f"{name} needs {k} finite values, got {a.shape[0]}")
+        if not np.all(np.isfinite(a)):
+            raise InputError(f"{name} needs {k} finite values, got {a.tolist()}")
         return np.ascontiguousarray(a)
 
     q = vec(pose, n, "pose")
     nu = vec(twist, n, "twist")
     t = vec(tensions, m, "tensions")
+    if np.any(t < 0.0):
+        bad = ", ".join(f"{c} = {v:.6g} N" for c, v in zip(robot.cable_names, t, strict=True)
+                        if v < 0.0)
+        raise InputError(f"tensions must be >= 0 (cables only pull), got {bad}")
     w = np.zeros(n) if wrench is None else vec(wrench, n, "wrench")
     acc = np.zeros(n)
     K.forward_accel_into(pack_robot(robot), q, nu, t, w, acc, np.zeros(K.plant_ws_size(n, m)))

@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from ..sim.run import Run
+from .files import figure_png, to_jsonable, write_atomic
 
 
 class RunWriter:
@@ -53,7 +54,7 @@ def write_scenario(out_dir: str | Path, scenario: dict[str, Any]) -> None:
     import yaml
 
     Path(out_dir).mkdir(parents=True, exist_ok=True)
-    (Path(out_dir) / "scenario.yaml").write_text(yaml.safe_dump(scenario, sort_keys=False))
+    write_atomic(Path(out_dir) / "scenario.yaml", yaml.safe_dump(scenario, sort_keys=False))
 
 
 def run_metrics(run: Run, dof_names: tuple[str, ...]) -> dict[str, Any]:
@@ -72,21 +73,15 @@ def run_metrics(run: Run, dof_names: tuple[str, ...]) -> dict[str, Any]:
     return out
 
 
-def _json(obj: Any) -> Any:
-    from ..cli._common import to_jsonable
-
-    return to_jsonable(obj)
-
-
 def finish_run_dir(out_dir: str | Path, run: Run, dof_names: tuple[str, ...],
                    plots: bool = True) -> dict[str, Any]:
     """Write CSV, metadata, metrics and plots; returns the metrics."""
     d = Path(out_dir)
-    run.to_pandas().to_csv(d / "timeseries.csv", index=False)
+    write_atomic(d / "timeseries.csv", run.to_pandas().to_csv(index=False))
     meta = {k: v for k, v in run.metadata.items() if k != "scenario"}
-    (d / "metadata.json").write_text(json.dumps(_json(meta), indent=2))
+    write_atomic(d / "metadata.json", json.dumps(to_jsonable(meta), indent=2))
     metrics = run_metrics(run, dof_names)
-    (d / "metrics.json").write_text(json.dumps(_json(metrics), indent=2))
+    write_atomic(d / "metrics.json", json.dumps(to_jsonable(metrics), indent=2))
     if plots and len(run) >= 2:
         _plots(d, run, dof_names)
     return metrics
@@ -107,8 +102,7 @@ def _plots(d: Path, run: Run, dof_names: tuple[str, ...]) -> None:
     axes[0, 0].legend(loc="best")
     axes[-1, 0].set_xlabel("t (s)")
     fig.tight_layout()
-    fig.savefig(d / "tracking.png", dpi=90)
-    plt.close(fig)
+    write_atomic(d / "tracking.png", figure_png(fig, dpi=90))
     for prefix, label, fname in (("tension_", "tension (N)", "tensions.png"),
                                  ("length_", "length (m)", "lengths.png")):
         fig, ax = plt.subplots(figsize=(7, 3))
@@ -119,8 +113,7 @@ def _plots(d: Path, run: Run, dof_names: tuple[str, ...]) -> None:
         ax.set_ylabel(label)
         ax.legend(loc="best", fontsize=7)
         fig.tight_layout()
-        fig.savefig(d / fname, dpi=90)
-        plt.close(fig)
+        write_atomic(d / fname, figure_png(fig, dpi=90))
 
 
 def read_run_dir(out_dir: str | Path) -> Run:

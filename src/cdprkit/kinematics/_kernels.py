@@ -19,6 +19,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from .._views import view2d
 from .rotations import euler_rate_into, rot_zyx_into
 
 GEOM_COLS = 16
@@ -266,15 +267,15 @@ def fk_lm_into(motion: int, lengths: np.ndarray, geom: np.ndarray, q: np.ndarray
     o += m
     res = ws[o:o + m]
     o += m
-    U = ws[o:o + 3 * m].reshape((m, 3))
+    U = view2d(ws[o:o + 3 * m], m, 3)
     o += 3 * m
-    W = ws[o:o + n * m].reshape((n, m))
+    W = view2d(ws[o:o + n * m], n, m)
     o += n * m
-    J = ws[o:o + m * n].reshape((m, n))
+    J = view2d(ws[o:o + m * n], m, n)
     o += m * n
-    A = ws[o:o + n * n].reshape((n, n))
+    A = view2d(ws[o:o + n * n], n, n)
     o += n * n
-    G = ws[o:o + n * n].reshape((n, n))
+    G = view2d(ws[o:o + n * n], n, n)
     o += n * n
     g = ws[o:o + n]
     o += n
@@ -284,7 +285,7 @@ def fk_lm_into(motion: int, lengths: np.ndarray, geom: np.ndarray, q: np.ndarray
     o += n
     p = ws[o:o + 3]
     o += 3
-    R = ws[o:o + 9].reshape((3, 3))
+    R = view2d(ws[o:o + 9], 3, 3)
     o += 9
     bw = ws[o:o + 3]
     lam = 1e-3

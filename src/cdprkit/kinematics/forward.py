@@ -37,15 +37,31 @@ class FKResult:
     pose : (..., n) solution (m, rad); the last iterate when not converged. Angles are
         canonical (in [-pi, pi), Euler beta in [-pi/2, pi/2]; see
         :func:`~cdprkit.kinematics._kernels.canonical_angles`).
-    converged : (...) bool, residual below the tolerance.
+    converged : (...) bool, residual below the tolerance AND the pose inside the robot's
+        bounds (a mirror solution above the anchors of a suspended robot is not a
+        measurement of the platform).
     iterations : (...) int, solver iterations (0 for closed form).
     residual : (...) float, largest |L(pose) - lengths| (m).
+    in_bounds : (...) bool, the pose lies inside ``[robot.lower, robot.upper]``.
+
+    Notes
+    -----
+    For an under-actuated robot (fewer cables than DOF, e.g. ``underactuated4``) the lengths do
+    not determine the pose: ``converged`` then means that *a* pose inside the bounds has these
+    lengths, not that it is the platform's pose.
     """
 
     pose: np.ndarray
     converged: np.ndarray
     iterations: np.ndarray
     residual: np.ndarray
+    in_bounds: np.ndarray
+
+
+def _in_bounds(robot: Robot, q: np.ndarray) -> np.ndarray:
+    """(...) bool: every component of ``q`` (..., n) inside the bounds (1e-9 slack)."""
+    slack = 1e-9 * (1.0 + np.abs(robot.upper - robot.lower))
+    return np.all((q >= robot.lower - slack) & (q <= robot.upper + slack), axis=-1)
 
 
 def _lengths(robot: Robot, lengths: object) -> np.ndarray:
@@ -105,9 +121,10 @@ def fk(robot: Robot, lengths: object, guess: object | None = None, *, max_iter: 
     kern = K.fk_batch if N >= FK_PARALLEL_THRESHOLD else K.fk_serial
     kern(robot.motion.code, Lf, robot.geom, Q, max_iter, tol, iters, resid, stat,
          K.workspace_size(n, m))
-    conv = resid <= tol
+    inside = _in_bounds(robot, Q)
+    conv = (resid <= tol) & inside
     return FKResult(Q.reshape(lead + (n,)), conv.reshape(lead), iters.reshape(lead),
-                    resid.reshape(lead))
+                    resid.reshape(lead), inside.reshape(lead))
 
 
 def fk_from_motor_angles(robot: Robot, motor_angles: object, guess: object | None = None,
@@ -153,8 +170,9 @@ def fk_closed_form(robot: Robot, lengths: object, *, tol: float = 1e-9) -> FKRes
         p = _trilaterate(c[:3], L[..., :3])
     d = np.linalg.norm(p[..., None, :] - c, axis=-1)
     resid = np.max(np.abs(d - L), axis=-1)
-    conv = np.isfinite(resid) & (resid <= tol * np.maximum(1.0, L.max(axis=-1)))
-    return FKResult(p, conv, np.zeros(p.shape[:-1], np.int64), resid)
+    inside = _in_bounds(robot, p)
+    conv = np.isfinite(resid) & (resid <= tol * np.maximum(1.0, L.max(axis=-1))) & inside
+    return FKResult(p, conv, np.zeros(p.shape[:-1], np.int64), resid, inside)
 
 
 def _trilaterate(c: np.ndarray, L: np.ndarray) -> np.ndarray:

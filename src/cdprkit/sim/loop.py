@@ -114,6 +114,45 @@ def _wrench(sc: Scenario, n: int, times: np.ndarray) -> np.ndarray:
     return w
 
 
+def _check_in_bounds(robot: Robot, refs: np.ndarray, q0: np.ndarray, dt: float,
+                     initial_given: bool) -> None:
+    """Refuse a reference or an initial pose outside ``[robot.lower, robot.upper]``
+    (:class:`~cdprkit.errors.PoseError` naming the component, the time and the bound)."""
+    from ..errors import PoseError
+
+    n = robot.n_dof
+    npos = robot.motion.n_position
+    lo, hi = robot.lower, robot.upper
+
+    def excess(q: np.ndarray) -> np.ndarray:
+        return np.maximum(q - hi, lo - q)
+
+    def what(j: int, v: float) -> str:
+        unit = "m" if j < npos else "rad"
+        side = (f"above the upper bound {hi[j]:.6g}" if v > hi[j]
+                else f"below the lower bound {lo[j]:.6g}")
+        return f"{robot.dof_names[j]} = {v:.6g} {unit} is {side} {unit}"
+
+    if not np.all(np.isfinite(q0)):
+        raise PoseError(f"initial.pose must be finite, got {q0.tolist()}")
+    e0 = excess(q0)
+    if initial_given and np.any(e0 > 1e-12):
+        j = int(np.argmax(e0))
+        raise PoseError(f"initial.pose lies outside the bounds of robot {robot.name!r}: "
+                        f"{what(j, float(q0[j]))}; check them with `cdpr show {robot.name}`")
+    q = refs[:, :n]
+    if not np.all(np.isfinite(q)):
+        raise PoseError("the reference trajectory has non-finite poses")
+    e = excess(q)
+    if np.any(e > 1e-12):
+        k, j = np.unravel_index(int(np.argmax(e)), e.shape)
+        nbad = int(np.any(e > 1e-12, axis=1).sum())
+        raise PoseError(f"the reference leaves the bounds of robot {robot.name!r}: at "
+                        f"t = {k * dt:.4g} s, {what(int(j), float(q[k, j]))} ({nbad} of "
+                        f"{q.shape[0]} control periods outside); move the centre, shrink the "
+                        f"path or check the bounds with `cdpr show {robot.name}`")
+
+
 def prepare(scenario: Scenario | dict[str, Any], robot: Robot | None = None,
             controller: Any = None) -> Prepared:
     """Resolve a scenario into arrays (robot, controller, reference, initial state, ...)."""
@@ -128,6 +167,7 @@ def prepare(scenario: Scenario | dict[str, Any], robot: Robot | None = None,
     q0 = np.asarray(sc.initial.pose, float) if sc.initial.pose is not None else refs[0, :n]
     if q0.shape != (n,):
         raise SimulationError(f"initial.pose needs {n} values ({', '.join(robot.dof_names)})")
+    _check_in_bounds(robot, refs, q0, dt, sc.initial.pose is not None)
     if sc.initial.twist is not None:
         nu0 = np.asarray(sc.initial.twist, float)
         if nu0.shape != (n,):
@@ -152,7 +192,7 @@ def prepare(scenario: Scenario | dict[str, Any], robot: Robot | None = None,
         tensions_for_accel(q0, np.zeros(n), np.zeros(n), rob_p, np.zeros(wrench_ws_size(n, m)),
                            t0)
     x0 = initial_state(robot, sc.plant.model, servo, q0, nu0, t0)
-    nsub = check_step(robot, q0, sc.plant, dt)
+    nsub = check_step(robot, q0, sc.plant, dt, actuator=sc.actuator, servo=servo)
     pc = plant_vector(sc.plant.model, kind, sc.actuator)
     scv = _sensor_vector(sc.sensors, robot)
     span = robot.upper - robot.lower

@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 from numba import njit, prange
 
+from .._views import view2d
 from ..kinematics._kernels import ik_into, pose_to_frame
 
 FEASIBLE = 0
@@ -122,7 +123,7 @@ def _closed_form_core(W: np.ndarray, f: np.ndarray, t_min: np.ndarray, t_max: np
     n, m = W.shape
     if m < n:
         return RANK_DEFICIENT
-    A = ws[0:n * n].reshape((n, n))
+    A = view2d(ws[0:n * n], n, n)
     o = n * n
     rhs = ws[o:o + n]
     o += n
@@ -196,7 +197,11 @@ def icf_into(W: np.ndarray, f: np.ndarray, t_min: np.ndarray, t_max: np.ndarray,
     -------
     int
         0 feasible (``W t = f`` and ``t_min <= t <= t_max``), 1 infeasible (``t`` is the last
-        clamped attempt), 2 ``W`` rank deficient (or ``m < n``).
+        attempt, *not* saturated: the cables fixed at a bound hold it, the others may lie
+        outside ``[t_min, t_max]``, even below zero; :func:`cdprkit.statics.tensions.solve`
+        reports those violations, controllers saturate the attempt with
+        :func:`cdprkit.control._kernels.saturated_icf`), 2 ``W`` rank deficient (or
+        ``m < n``; ``t`` is the mid-range, or left unwritten when ``m < n``).
 
     Notes
     -----
@@ -265,7 +270,7 @@ def barycenter_into(W: np.ndarray, f: np.ndarray, t_min: np.ndarray, t_max: np.n
     n, m = W.shape
     if m != n + 2:
         return RANK_DEFICIENT
-    A = ws[0:n * n].reshape((n, n))
+    A = view2d(ws[0:n * n], n, n)
     o = n * n
     rhs = ws[o:o + n]
     o += n
@@ -277,17 +282,17 @@ def barycenter_into(W: np.ndarray, f: np.ndarray, t_min: np.ndarray, t_max: np.n
     o += m
     zero = ws[o:o + m]
     o += m
-    P = ws[o:o + m * m].reshape((m, m))
+    P = view2d(ws[o:o + m * m], m, m)
     o += m * m
-    Nb = ws[o:o + 2 * m].reshape((m, 2))
+    Nb = view2d(ws[o:o + 2 * m], m, 2)
     o += 2 * m
     nl = 2 * m
-    la = ws[o:o + 2 * nl].reshape((nl, 2))
+    la = view2d(ws[o:o + 2 * nl], nl, 2)
     o += 2 * nl
     lb = ws[o:o + nl]
     o += nl
     nvmax = nl * (nl - 1) // 2
-    V = ws[o:o + 2 * nvmax].reshape((nvmax, 2))
+    V = view2d(ws[o:o + 2 * nvmax], nvmax, 2)
     o += 2 * nvmax
     ang = ws[o:o + nvmax]
     for i in range(m):
@@ -601,17 +606,17 @@ def margin_workspace_size(n: int, m: int) -> int:
 @njit(cache=True, inline="always")
 def _margin_scratch(ws: np.ndarray, n: int, m: int) -> tuple[Any, ...]:
     d = m - n
-    A = ws[0:n * n].reshape((n, n))
+    A = view2d(ws[0:n * n], n, n)
     o = n * n
     rhs = ws[o:o + n]
     o += n
     y = ws[o:o + n]
     o += n
-    P = ws[o:o + n * m].reshape((m, n))
+    P = view2d(ws[o:o + n * m], m, n)
     o += n * m
-    Pi = ws[o:o + m * m].reshape((m, m))
+    Pi = view2d(ws[o:o + m * m], m, m)
     o += m * m
-    Nb = ws[o:o + m * max(d, 1)].reshape((m, max(d, 1)))
+    Nb = view2d(ws[o:o + m * max(d, 1)], m, max(d, 1))
     o += m * max(d, 1)
     c = ws[o:o + d + 1]
     o += d + 1
@@ -619,7 +624,7 @@ def _margin_scratch(ws: np.ndarray, n: int, m: int) -> tuple[Any, ...]:
     o += n
     wc = ws[o:o + n]
     o += n
-    M = ws[o:o + max(d, 1) * (d + 1)].reshape((max(d, 1), d + 1))
+    M = view2d(ws[o:o + max(d, 1) * (d + 1)], max(d, 1), d + 1)
     return A, rhs, y, P, Pi, Nb, c, e, wc, M
 
 

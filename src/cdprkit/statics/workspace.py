@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import math
 import os
-import tempfile
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -37,6 +36,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError, UnknownNameError
+from ..io.files import write_atomic
 from ..kinematics.poses import as_poses
 from ..model.robot import Robot
 from . import _kernels as K
@@ -322,25 +322,6 @@ def workspace(robot: Robot, criterion: str = "static", *, method: str = "exact",
 
 
 # --------------------------------------------------------------------------- output
-def write_atomic(path: str | os.PathLike[str], write: Callable[[Any], None],
-                 binary: bool = True) -> Path:
-    """Write a file through a temporary file in the same folder, then rename it into place."""
-    target = Path(path)
-    folder = target.parent if str(target.parent) else Path(".")
-    if not folder.is_dir():
-        raise InputError(f"cannot write {str(target)!r}: folder {str(folder)!r} does not exist")
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=folder)
-    try:
-        with os.fdopen(fd, "wb" if binary else "w") as fh:
-            write(fh)
-        os.replace(tmp, target)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return target
-
-
 def plot_workspace(result: WorkspaceResult, path: str | os.PathLike[str],
                    title: str | None = None) -> Path:
     """Save a PNG of the workspace (written atomically).

@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from ...errors import SimulationError
+from ...io.files import to_jsonable
 
 # ----------------------------------------------------------------------------- result types
 
@@ -242,22 +243,6 @@ def pyplot() -> Any:
 # ----------------------------------------------------------------------------- output
 
 
-def jsonable(obj: Any) -> Any:
-    """NumPy scalars/arrays to Python numbers and lists (non-finite floats become null)."""
-    if isinstance(obj, dict):
-        return {str(k): jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return jsonable(obj.tolist())
-    if isinstance(obj, bool | np.bool_):
-        return bool(obj)
-    if isinstance(obj, int | np.integer):
-        return int(obj)
-    if isinstance(obj, float | np.floating):
-        f = float(obj)
-        return f if math.isfinite(f) else None
-    return obj
 
 
 def _fmt(v: Any) -> str:
@@ -297,7 +282,7 @@ def render_html(res: StudyResult) -> str:
         f"<figure><img alt='{html.escape(f.name)}' src='data:image/png;base64,"
         f"{base64.b64encode(f.png).decode()}'><figcaption>{html.escape(f.caption)}"
         "</figcaption></figure>" for f in res.figures)
-    settings = html.escape(json.dumps(jsonable(res.settings), indent=1))
+    settings = html.escape(json.dumps(to_jsonable(res.settings), indent=1))
     mode = "quick (reduced, for CI)" if res.quick else "full"
     return f"""<!DOCTYPE html>
 <html><head><meta charset="utf-8"><title>{html.escape(res.title)}</title>
@@ -352,8 +337,8 @@ def write_study(res: StudyResult, out_dir: str | Path) -> dict[str, Any]:
     try:
         files = {"report.html": render_html(res).encode(),
                  "table.csv": _csv(res.columns, res.rows),
-                 "table.json": json.dumps(jsonable({"rows": res.rows}), indent=1).encode(),
-                 "study.json": json.dumps(jsonable(res.summary()), indent=1).encode(),
+                 "table.json": json.dumps(to_jsonable({"rows": res.rows}), indent=1).encode(),
+                 "study.json": json.dumps(to_jsonable(res.summary()), indent=1).encode(),
                  "comparison.md": _markdown(res)}
         for f in res.figures:
             files[f"{f.name}.png"] = f.png
