@@ -1,7 +1,8 @@
 """Closed-loop simulation benchmarks (issue 4): planar4 step, batch, 8-cable elastic.
 
-Peers: ``scipy.integrate.solve_ivp`` called once per control step and a plain NumPy RK4 loop
-(same equations, same controller), MuJoCo ``rollout`` of the 8-cable tendon model.
+Peers: a plain NumPy RK4 loop and ``scipy.integrate.solve_ivp`` called once per control
+step, both on an independent NumPy implementation of the same model and controller
+(:class:`NumpyPlanar`), and MuJoCo ``rollout`` of the 8-cable tendon model.
 """
 
 from __future__ import annotations
@@ -9,7 +10,6 @@ from __future__ import annotations
 import numpy as np
 
 from _harness import Case
-from cdprkit.dynamics.integrators import rhs, step_solve_ivp
 from cdprkit.sim import prepare, run_prepared, simulate_batch
 
 PLANAR = {"robot": "planar4", "control_rate": 1000.0, "plant": {"model": "rigid_winch"},
@@ -21,23 +21,97 @@ def _planar(duration: float):
     return prepare({**PLANAR, "duration": duration})
 
 
-def _numpy_rk4(p, steps: int) -> None:
-    x = p.x0.copy()
-    cmd = np.zeros(p.robot.n_cables)
-    for _ in range(steps):
-        f = lambda y: rhs(y, cmd, p.wext[0], p.rob_p, p.pc)  # noqa: E731
-        k1 = f(x)
-        k2 = f(x + 0.5 * p.dt * k1)
-        k3 = f(x + 0.5 * p.dt * k2)
-        k4 = f(x + p.dt * k3)
-        x = x + p.dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+class NumpyPlanar:
+    """What one writes without cdprkit: a planar point robot on rigid cables with winch
+    inertia and damping (seed 000 eqs. 8-14), and a Cartesian PD with inverse dynamics and
+    the improved closed-form tension distribution, in plain NumPy (vectorised per step,
+    written independently of cdprkit's kernels; checked against ``run_prepared`` in
+    ``tests/test_benchmarks_smoke.py``). Tension commands, no sensor model."""
 
+    def __init__(self, p) -> None:
+        r = p.robot
+        assert r.n_dof == 2 and p.controller.kind == 0 and not r.has_pulleys
+        self.a = np.asarray(r.anchors, float)[:, :2]
+        self.b = np.asarray(r.attachments, float)[:, :2]
+        rd = np.asarray(r.drum_radius, float)
+        self.dj = np.asarray(r.winch_inertia, float) / rd**2  # drum inertia at the cable
+        self.dc = np.asarray(r.winch_damping, float) / rd**2
+        self.mass = float(r.mass)
+        self.mg = self.mass * np.asarray(r.gravity, float)[:2]
+        self.tmin = np.asarray(r.t_min, float)
+        self.tmax = np.asarray(r.t_max, float)
+        gains = p.params  # [kp (2) | kd (2) | feed-forward weight]
+        self.kp, self.kd, self.ff = gains[0:2], gains[2:4], gains[4]
 
-def _solve_ivp(p, steps: int) -> None:
-    x = p.x0.copy()
-    cmd = np.zeros(p.robot.n_cables)
-    for _ in range(steps):
-        x = step_solve_ivp(x, p.dt, cmd, p.wext[0], p.rob_p, p.pc, rtol=1e-8, atol=1e-10)
+    def cables(self, q):
+        c = self.a - (q + self.b)
+        L = np.sqrt((c * c).sum(axis=1))
+        U = c / L[:, None]
+        return L, U
+
+    def rhs(self, x, cmd, wext):
+        """``(M + W D_J W^T) a = W (t_cmd + D_J lvp + D_C l_dot) + w_ext + m g``."""
+        q, v = x[:2], x[2:]
+        L, U = self.cables(q)
+        uv = U @ v
+        lvp = (v @ v - uv * uv) / L
+        A = self.mass * np.eye(2) + (U.T * self.dj) @ U
+        f = U.T @ (cmd + self.dj * lvp - self.dc * uv) + wext + self.mg
+        return np.concatenate([v, np.linalg.solve(A, f)])
+
+    def icf(self, W, f):
+        """Improved closed form: ``t = t_m + W^+ (f - W t_m)``, clamping the worst cable."""
+        tm = 0.5 * (self.tmin + self.tmax)
+        t = tm.copy()
+        free = np.ones(t.shape[0], bool)
+        fr = f.copy()
+        for _ in range(t.shape[0] - W.shape[0] + 1):
+            Wf = W[:, free]
+            t[free] = tm[free] + Wf.T @ np.linalg.solve(Wf @ Wf.T, fr - Wf @ tm[free])
+            viol = np.where(free, np.maximum(self.tmin - t, t - self.tmax), 0.0)
+            i = int(np.argmax(viol))
+            if viol[i] <= 0 or free.sum() <= W.shape[0]:
+                break
+            t[i] = self.tmin[i] if t[i] < self.tmin[i] else self.tmax[i]
+            free[i] = False
+            fr = fr - W[:, i] * t[i]
+        return t
+
+    def control(self, x, ref):
+        q, qd = x[:2], x[2:]
+        acc = self.ff * ref[4:6] + self.kp * (ref[0:2] - q) + self.kd * (ref[2:4] - qd)
+        _L, U = self.cables(q)
+        return self.icf(U.T, self.mass * acc - self.mg)
+
+    def rk4(self, p, steps: int) -> np.ndarray:
+        """States ``x_k`` (steps, 4): RK4, one step per control period, command held."""
+        x = p.x0.copy()
+        h = p.dt
+        xs = np.empty((steps, x.shape[0]))
+        for k in range(steps):
+            xs[k] = x
+            cmd = self.control(x, p.refs[k])
+            w = p.wext[k]
+            k1 = self.rhs(x, cmd, w)
+            k2 = self.rhs(x + 0.5 * h * k1, cmd, w)
+            k3 = self.rhs(x + 0.5 * h * k2, cmd, w)
+            k4 = self.rhs(x + h * k3, cmd, w)
+            x = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        return xs
+
+    def solve_ivp(self, p, steps: int) -> np.ndarray:
+        """The same loop with ``scipy.integrate.solve_ivp`` (DOP853) per control period."""
+        from scipy.integrate import solve_ivp
+
+        x = p.x0.copy()
+        xs = np.empty((steps, x.shape[0]))
+        for k in range(steps):
+            xs[k] = x
+            cmd = self.control(x, p.refs[k])
+            sol = solve_ivp(lambda _t, y, c, w: self.rhs(y, c, w), (0.0, p.dt), x,
+                            method="DOP853", rtol=1e-8, atol=1e-10, args=(cmd, p.wext[k]))
+            x = sol.y[:, -1]
+        return xs
 
 
 ELASTIC = {"robot": "ipanema1", "control_rate": 1000.0,
@@ -103,6 +177,7 @@ def cases(quick: bool) -> list[Case]:
     run_prepared(p)  # compile
     peer_steps = 50 if quick else 200
     ps = _planar((peer_steps - 1) / 1000.0)  # same number of steps as the peers
+    npy = NumpyPlanar(ps)
     variants = [{**PLANAR, "duration": 0.999,
                  "controller": {"type": "cartesian_pd", "kp": 300.0 + i, "kd": 40.0}}
                 for i in range(64 if quick else 256)]
@@ -116,10 +191,10 @@ def cases(quick: bool) -> list[Case]:
         Case("sim.planar4_closed_loop_step", lambda: run_prepared(p), items=steps,
              target="<= 1 us/step"),
         Case("sim.planar4_vs_numpy_rk4", lambda: run_prepared(ps), peer="numpy RK4 loop",
-             peer_fn=lambda: _numpy_rk4(ps, peer_steps), items=peer_steps,
+             peer_fn=lambda: npy.rk4(ps, peer_steps), items=peer_steps,
              target=">= 50x numpy RK4"),
         Case("sim.planar4_vs_solve_ivp", lambda: run_prepared(ps), peer="solve_ivp per step",
-             peer_fn=lambda: _solve_ivp(ps, peer_steps), items=peer_steps,
+             peer_fn=lambda: npy.solve_ivp(ps, peer_steps), items=peer_steps,
              target=">= 100x solve_ivp per control step"),
         Case("sim.planar4_batch", lambda: simulate_batch(preps, record_every=100),
              items=len(preps) * 1000, target=">= 5e6 robot-steps/s on 2 cores"),

@@ -54,3 +54,24 @@ def test_runner_json_and_timing(capsys):
     assert row["ours_us"] > 0 and row["ratio"] > 0
     run.print_table([row])
     assert "t" in capsys.readouterr().out
+
+
+def test_numpy_sim_peers_agree_with_cdprkit():
+    """The NumPy RK4 and solve_ivp peers of bench_sim are independent implementations of the
+    same winch-coupled planar4 model and Cartesian PD: they must follow our run."""
+    bs = importlib.import_module("bench_sim")
+    from cdprkit.sim import prepare, run_prepared
+
+    sc = {**bs.PLANAR, "duration": 0.049,
+          "trajectory": {"type": "circle", "radius": 0.05, "period": 0.5},
+          "initial": {"pose": [0.03, -0.02], "twist": [0.1, -0.05]}}
+    p = prepare(sc)
+    run = run_prepared(p)
+    ours = np.column_stack([run["x"], run["y"], run["v_x"], run["v_y"]])
+    assert np.abs(ours[-1] - ours[0]).max() > 1e-2  # it moves
+    peer = bs.NumpyPlanar(p)
+    xs = peer.rk4(p, len(run))
+    np.testing.assert_allclose(xs, ours, rtol=0, atol=1e-12)
+    cmd = np.array([peer.control(x, r) for x, r in zip(xs, p.refs, strict=False)])
+    np.testing.assert_allclose(cmd, run.signals("cmd_"), rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(peer.solve_ivp(p, len(run)), ours, rtol=0, atol=1e-8)

@@ -8,19 +8,22 @@ force sign, free-joint state, inertia frame, spring dead band) are in ``tests/mu
 What is compared, and the tolerances (measured maxima at the time of writing in brackets):
 
 1. Spatial point mass on 4 cables, tension sources (``rigid`` plant), 0.3 s at dt = 1 ms:
-   positions within 1e-7 m [~1e-14 m].
+   positions within 1e-9 m [~1e-17 m: the same RK4 in the same coordinates, rounding only].
 2. Sign convention and equations of motion, statically: at the tension distribution of a pose
    MuJoCo's acceleration vanishes (a cable tension is the tendon force ``-t``, motor
    ``gear=-1``); for random twists and tensions cdprkit's ``forward_dynamics`` equals MuJoCo's
    ``qacc`` (angular part rotated to world axes) within 1e-10 relative [~1e-14].
 3. 6-DOF rigid body on 8 cables (IPAnema 1 frame; platform with a centre of mass off the pose
    origin and a full, non-diagonal inertia about it), time-varying tensions, initial twist,
-   0.5 s at dt = 1 ms: origin position within 1e-9 m [~1e-13 m], orientation (angle of
-   ``R_cdpr^T R_mujoco``) within 1e-9 rad [~5e-12 rad]. Both integrators are classical RK4,
+   0.5 s at dt = 1 ms (it moves 5-8 cm and turns 0.05-0.12 rad): origin position within
+   1e-9 m [~1.4e-12 m], orientation (angle of ``R_cdpr^T R_mujoco``) within 1e-9 rad
+   [~2.6e-11 rad]. Both integrators are classical RK4,
    but cdprkit integrates Z-Y-X Euler angles and MuJoCo a quaternion on the rotation group, so
    the trajectories differ by O(dt^4) truncation terms: halving dt divides the orientation
-   difference by ~16 (asserted: by more than 8). The stated 1e-9 leaves a wide margin yet is
-   some 1e4 times below anything a wrong mass, inertia, centre of mass or sign would give.
+   difference by ~16 (asserted: by more than 8). The stated 1e-9 leaves a wide margin for
+   rounding and platform differences, while modelling errors are far above it (checked by
+   hand: inertia taken about the origin instead of the COM, 2e-4 m / 8e-3 rad; off-diagonal
+   inertia dropped, 4e-4 m / 1.6e-2 rad; COM at the origin, 5e-3 m / 0.14 rad).
 4. Elastic cables (``elastic`` plant, IPAnema 1, centre of mass at the origin): springs
    ``EA / L0`` on the stretch ``L - L0`` only while stretched, in MuJoCo the tendon spring
    ``stiffness = EA / L0`` with the dead band ``springlength = "0 L0"``, and cable damping
@@ -28,12 +31,16 @@ What is compared, and the tolerances (measured maxima at the time of writing in 
    are held: winch inertia 1e12 kg m^2 and zero motor torque (TORQUE command), so ``L0`` moves
    by < 1e-12 m over the run (asserted). A wrench kick during the first 20 ms (MuJoCo
    ``xfrc_applied``, equal to cdprkit's wrench about the origin because the centre of mass is
-   there), then 0.48 s of free oscillation:
+   there), then 0.48 s of free oscillation. (The offset is a kick because the elastic plant
+   pre-stretches the cables to the static tensions at ``initial.pose``, so a pose offset is
+   an equilibrium, and an ``initial.twist`` also starts the drums at ``l_dot / r``, which
+   held winches would keep.)
    a. undamped, kick large enough that cables go slack and re-tighten repeatedly;
    b. damped (``d`` = 500 N s, every cable stays taut, as MuJoCo's tendon damping also acts
       on a slack tendon while cdprkit's does not).
    Position within 1e-9 m, orientation within 1e-9 rad, cable lengths within 1e-9 m and
-   tensions within 1e-4 N [~1e-12 m, ~1e-12 rad, ~1e-7 N]. The slack transitions (a kink in
+   tensions within 1e-4 N [a: ~3e-13 m, ~1e-12 rad, ~3e-13 m, ~3e-8 N of up to 1.2 kN;
+   b: ~6e-14 m, ~4e-14 rad, ~3e-14 m, ~7e-9 N]. The slack transitions (a kink in
    the force) do not cost accuracy because both RK4s evaluate the same stage states up to the
    O(dt^4) orientation difference.
 """
@@ -109,7 +116,7 @@ def test_point_mass_same_commands_same_trajectory(robots):
         mujoco.mj_step(model, data)
     ours = _pose(run, r)
     assert np.max(np.abs(ours - q0)) > 1e-3  # it moved
-    np.testing.assert_allclose(ours, mj, atol=1e-7)
+    np.testing.assert_allclose(ours, mj, rtol=0, atol=1e-9)
 
 
 # --------------------------------------------------------------------------- rigid body

@@ -150,3 +150,29 @@ def test_view2d_equals_reshape():
 
     a = np.arange(10.0)
     np.testing.assert_array_equal(f(a), a[2:8].reshape(2, 3))
+
+
+def test_borrow_keeps_stores_and_python_twin():
+    """``borrow`` (arrays without refcounting) must not let numba's dead-code elimination
+    drop trailing stores after inlined calls (it took the borrowed array for a fresh local:
+    the Cartesian PD lost its aux outputs), and is the identity in pure Python."""
+    from cdprkit._views import borrow
+    from cdprkit.control import build_controller, meas_size, pack_robot
+    from cdprkit.model import load_robot
+
+    robot = load_robot("planar4")
+    ctrl = build_controller({"type": "cartesian_pd"}, robot)
+    rob = pack_robot(robot)
+    meas = np.zeros(meas_size(2, 4))
+    meas[:2] = [0.03, -0.02]
+    ref = np.array([0.031, -0.019, 0.0, 0.0, 0.0, 0.0])
+    outs = []
+    for fn in (ctrl.step, ctrl.step.py_func):
+        out = np.full(6, np.nan)
+        fn(0.0, 1e-3, meas, ref, ctrl.params, np.zeros(1), rob,
+           np.zeros(ctrl.workspace_size), out)
+        outs.append(out)
+    assert np.all(np.isfinite(outs[0]))
+    np.testing.assert_allclose(outs[0], outs[1], rtol=1e-12)
+    a = np.ones(3)
+    assert borrow(a) is a

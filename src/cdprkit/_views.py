@@ -7,21 +7,26 @@ control) can import it without import cycles; :mod:`cdprkit.dynamics._kernels` r
 from __future__ import annotations
 
 from numba import types
-from numba.core import cgutils
+from numba.core import cgutils, ir_utils
 from numba.core.imputils import impl_ret_borrowed, impl_ret_untracked
-from numba.extending import intrinsic
+from numba.extending import intrinsic, overload
 from numba.np.arrayobj import make_array, populate_array
 
 
-@intrinsic
-def view2d(typingctx, a, rows, cols):
+def view2d(a, rows, cols):
     """``view2d(a, rows, cols)``: a C-contiguous (rows, cols) view of the 1-D contiguous
     array ``a`` (``a[:rows * cols].reshape((rows, cols))`` without the cost).
 
     numba's ``reshape`` calls a C helper (~20-50 ns per call, it cannot be optimised away);
     this builds the array struct directly (no call, no allocation). The caller guarantees
     ``rows * cols <= a.shape[0]`` (no check).
+    In pure Python (a kernel's ``py_func`` twin) it is that ``reshape``.
     """
+    return a[:rows * cols].reshape((rows, cols))
+
+
+@intrinsic
+def _view2d(typingctx, a, rows, cols):
     if not (isinstance(a, types.Array) and a.ndim == 1 and a.layout == "C"):
         return None
     if not (isinstance(rows, types.Integer) and isinstance(cols, types.Integer)):
@@ -44,8 +49,7 @@ def view2d(typingctx, a, rows, cols):
     return sig, codegen
 
 
-@intrinsic
-def borrow(typingctx, a):
+def borrow(a):
     """``borrow(a)``: the array ``a`` without its owner (null meminfo and parent).
 
     numba reference-counts every array value (views included): each slice, row view and
@@ -55,8 +59,13 @@ def borrow(typingctx, a):
 
     Only inside a compiled kernel whose caller keeps ``a`` alive for the whole call, and the
     borrowed array (or a view of it) must not escape: never return it, store it, or box it
-    to Python.
+    to Python. In pure Python (a kernel's ``py_func`` twin) it returns ``a`` itself.
     """
+    return a
+
+
+@intrinsic
+def _borrow(typingctx, a):
     if not isinstance(a, types.Array):
         return None
     sig = a(a)
@@ -68,3 +77,27 @@ def borrow(typingctx, a):
         return impl_ret_untracked(context, builder, sig.return_type, arr._getvalue())
 
     return sig, codegen
+
+
+@overload(borrow, inline="always")
+def _borrow_overload(a):
+    if isinstance(a, types.Array):
+        return lambda a: _borrow(a)
+    return None
+
+
+@overload(view2d, inline="always")
+def _view2d_overload(a, rows, cols):
+    if isinstance(a, types.Array) and a.ndim == 1 and a.layout == "C":
+        return lambda a, rows, cols: _view2d(a, rows, cols)
+    return None
+
+
+def _alias_of_first_arg(lhs, args, alias_map, arg_aliases):
+    ir_utils._add_alias(lhs, args[0].name, alias_map, arg_aliases)
+
+
+# numba's dead-code elimination (run after inlining) drops stores into arrays it believes
+# are fresh locals; the results of these functions alias their first argument
+for _f in (view2d, _view2d, borrow, _borrow):
+    ir_utils.alias_func_extensions[(_f.__name__, __name__)] = _alias_of_first_arg

@@ -13,6 +13,7 @@ from typing import Literal
 import numpy as np
 from numba import njit
 
+from .._views import borrow
 from ._kernels import pd_accel_into, pose_error_norm
 from .base import (
     CommandKind,
@@ -42,6 +43,8 @@ class CartesianPDConfig(ControllerConfig):
 @njit(cache=True)
 def cartesian_pd_step(t, dt, meas, ref, params, state, rob, ws, out):
     """PD on the pose error + inverse dynamics + ICF; aux ``[icf_status, |e|]``."""
+    meas, ref, params, state = borrow(meas), borrow(ref), borrow(params), borrow(state)
+    rob, ws, out = borrow(rob), borrow(ws), borrow(out)  # no refcounts (see borrow)
     n = rob_n(rob)
     m = rob_m(rob)
     a = ws[0:n]

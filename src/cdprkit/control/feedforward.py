@@ -13,7 +13,7 @@ from typing import Literal
 import numpy as np
 from numba import njit
 
-from .._views import view2d
+from .._views import borrow, view2d
 from ..dynamics._kernels import twist_acc_from_pose_into
 from ..statics._kernels import icf_workspace_size
 from ._kernels import ik_ws_size, inverse_dynamics_into, model_ik, saturated_icf
@@ -81,6 +81,8 @@ def tensions_for_accel(q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, rob: np.n
 @njit(cache=True)
 def feedforward_step(t, dt, meas, ref, params, state, rob, ws, out):
     """Tensions from the reference's inverse dynamics; aux: ``[icf_status]``."""
+    meas, ref, params, state = borrow(meas), borrow(ref), borrow(params), borrow(state)
+    rob, ws, out = borrow(rob), borrow(ws), borrow(out)  # no refcounts (see borrow)
     n = rob_n(rob)
     m = rob_m(rob)
     st = tensions_for_accel(ref[0:n], ref[n:2 * n], ref[2 * n:3 * n], rob, ws, out[0:m])

@@ -41,6 +41,7 @@ import numpy as np
 from numba import njit
 from pydantic import Field
 
+from .._views import borrow
 from ._kernels import clip
 from .base import CommandKind, Controller, ControllerConfig, register_controller, rob_m, rob_n
 from .computed_torque import accel_tensions, accel_ws_size, nonneg_gain
@@ -88,6 +89,8 @@ def smc_step(t, dt, meas, ref, params, state, rob, ws, out):
 
     ``params = [c1 (n) | c2 (n) | k (n) | q (n) | phi (n) | velocity_products | winch]``.
     """
+    meas, ref, params, state = borrow(meas), borrow(ref), borrow(params), borrow(state)
+    rob, ws, out = borrow(rob), borrow(ws), borrow(out)  # no refcounts (see borrow)
     n = rob_n(rob)
     m = rob_m(rob)
     a = ws[0:n]

@@ -17,10 +17,10 @@ from __future__ import annotations
 
 import math
 import warnings
-from typing import Annotated, Literal
+from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from ..control.base import pack_robot
 from ..errors import InputError, SimulationError
@@ -51,9 +51,16 @@ class PlantConfig(BaseModel):
     model_config = ConfigDict(extra="forbid")
     model: PlantName = "rigid_winch"
     integrator: Literal["rk4", "semi_implicit_euler"] = "rk4"
-    substeps: Annotated[int, Field(ge=1)] | Literal["auto"] = Field(
+    substeps: int | Literal["auto"] = Field(
         1, description="integration steps per control period (>= 1) or 'auto'")
     stable_step: Literal["error", "warn", "off"] = "error"
+
+    @field_validator("substeps")
+    @classmethod
+    def _substeps(cls, v: int | str) -> int | str:
+        if v != "auto" and int(v) < 1:
+            raise ValueError("must be an integer >= 1 or 'auto'")
+        return v
 
 
 def plant_code(name: str) -> int:
@@ -195,12 +202,16 @@ def largest_stable_step_winch(robot: Robot, pose: np.ndarray, integrator: str = 
     if rate <= 0.0:
         return math.inf
     if integrator == "rk4":
-        return 0.9 * min(_rk4_ray_limit(complex(lam)) for lam in lams)
+        # the rigid-body modes (lambda = 0, Jordan blocks) come out as round-off: skip them
+        return 0.9 * min(_rk4_ray_limit(complex(lam)) for lam in lams
+                         if abs(lam) > 1e-6 * rate)
     eye = np.eye(n)
 
     def unstable(h: float) -> bool:
+        # spectral radius of the one-step matrix; the tolerance covers the round-off of the
+        # defective eigenvalue 1 of the rigid-body modes (~ sqrt(eps))
         P = np.block([[eye - h * h * MiK, h * (eye - h * MiD)], [-h * MiK, eye - h * MiD]])
-        return float(np.max(np.abs(np.linalg.eigvals(P)))) > 1.0 + 1e-9
+        return float(np.max(np.abs(np.linalg.eigvals(P)))) > 1.0 + 1e-6
 
     lo, hi = 0.0, 0.5 / rate
     while not unstable(hi):

@@ -19,6 +19,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange, types
 
+from .._views import borrow
 from ..dynamics._kernels import ELASTIC, integrate, rhs_into, rhs_reuse_into
 
 STATUS_SIZE = 8
@@ -252,6 +253,15 @@ def _run_steps(step, k0: int, k1: int, dt: float, nsub: int, method: int, rec_ev
     ``step`` is the controller's numba step function. Returns the stop reason (0 when all
     periods ran).
     """
+    # no reference counting inside the loop and its callees (the caller owns every array)
+    x, cstate, params, rob_p, rob_c = borrow(x), borrow(cstate), borrow(params), \
+        borrow(rob_p), borrow(rob_c)
+    pc, sc, refs, wext, cmd_prev = borrow(pc), borrow(sc), borrow(refs), borrow(wext), \
+        borrow(cmd_prev)
+    out, mt, meas, mbuf, rng = borrow(out), borrow(mt), borrow(meas), borrow(mbuf), borrow(rng)
+    cws, pws, iws, bounds, rec = borrow(cws), borrow(pws), borrow(iws), borrow(bounds), \
+        borrow(rec)
+    status = borrow(status)
     for k in range(k0, k1):
         code = pre_step(k, x, cmd_prev, wext[k], rob_p, rob_c, pc, sc, pws, iws, mt, rng,
                         mbuf, meas, bounds, status)
@@ -343,10 +353,19 @@ def ensure_loops(batch: bool = False) -> None:
 
 def step_pointer_ok(step, batch: bool = False) -> bool:
     """True when the numba ``step`` compiles to :data:`STEP_SIG` (so the cached
-    function-pointer loops can call it); compiles it for that signature if needed."""
+    function-pointer loops can call it); compiles it for that signature if needed. The
+    answer is remembered per step (the check costs ~30 us, a short run's whole budget)."""
     ensure_loops(batch)
+    known = _POINTER_OK.get(step)
+    if known is not None:
+        return known
     try:
         step.compile(STEP_SIG.args)
+        ok = True
     except Exception:  # a step written for other types: use the specialised loops
-        return False
-    return True
+        ok = False
+    _POINTER_OK[step] = ok
+    return ok
+
+
+_POINTER_OK: dict[object, bool] = {}

@@ -12,6 +12,7 @@ the current chunk with reason ``interrupted`` and keeps every row computed befor
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -219,7 +220,9 @@ def _is_compiled(step: Any) -> bool:
     return hasattr(step, "py_func")
 
 
-def _metadata(p: Prepared, status: np.ndarray, rows: int, interrupted: bool) -> dict[str, Any]:
+@functools.cache
+def _versions() -> tuple[str, str]:
+    """(cdprkit, numba) versions, looked up once (``importlib.metadata`` takes ~0.2 ms)."""
     from importlib.metadata import PackageNotFoundError, version
 
     import numba
@@ -228,7 +231,11 @@ def _metadata(p: Prepared, status: np.ndarray, rows: int, interrupted: bool) -> 
         cdpr_version = version("cdprkit")
     except PackageNotFoundError:  # pragma: no cover
         cdpr_version = "unknown"
+    return cdpr_version, numba.__version__
 
+
+def _metadata(p: Prepared, status: np.ndarray, rows: int, interrupted: bool) -> dict[str, Any]:
+    cdpr_version, numba_version = _versions()
     reason = L.INTERRUPTED if interrupted else int(status[0])
     t_end = (rows - 1) * p.dt if rows else 0.0
     return {
@@ -236,7 +243,7 @@ def _metadata(p: Prepared, status: np.ndarray, rows: int, interrupted: bool) -> 
         "robot": p.robot.name,
         "seed": p.seed,
         "versions": {"cdprkit": cdpr_version, "numpy": np.__version__,
-                     "numba": numba.__version__},
+                     "numba": numba_version},
         "dt": p.dt, "substeps": p.nsub, "controller": type(p.controller).__name__,
         "command_kind": int(p.controller.kind),
         "events": {"slack_events": int(status[2]), "slack_cable_steps": int(status[3]),

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 from numba import njit, prange
 
-from .._views import view2d
+from .._views import borrow, view2d
 from ..kinematics._kernels import ik_into, pose_to_frame
 
 FEASIBLE = 0
@@ -123,6 +123,8 @@ def _closed_form_core(W: np.ndarray, f: np.ndarray, t_min: np.ndarray, t_max: np
     n, m = W.shape
     if m < n:
         return RANK_DEFICIENT
+    W, f, t_min, t_max, t, ws = borrow(W), borrow(f), borrow(t_min), borrow(t_max), borrow(t), \
+        borrow(ws)  # no refcounts (see borrow)
     A = view2d(ws[0:n * n], n, n)
     o = n * n
     rhs = ws[o:o + n]

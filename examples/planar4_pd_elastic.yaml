@@ -1,6 +1,6 @@
-# planar4 on elastic cables, feed-forward tensions, step disturbance.
+# planar4 on elastic cables, Cartesian PD + tension distribution, step disturbance.
 schema_version: 1
-name: planar4-ff-elastic
+name: planar4-pd-elastic
 robot: planar4
 duration: 1.0
 control_rate: 1000.0
