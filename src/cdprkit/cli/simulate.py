@@ -50,11 +50,22 @@ def simulate_cmd(
     console.print(f"[bold]{sc.name}[/]: {term['reason']} at t = {term['time']:.4g} s "
                   f"({term['steps']} steps); written to {out_dir}")
     tr = metrics.get("tracking", {})
-    rows = [[ax, float(v["RMSE"]), float(v["max_abs"])] for ax, v in tr.items()
-            if isinstance(v, dict) and "RMSE" in v]
-    if rows:
+    if tr:
+        rows = [[ax, float(tr["RMSE"][ax]), float(tr["max_abs"][ax])] for ax in tr["RMSE"]]
         console.print(table("tracking error (SI)", ["axis", "RMSE", "max |e|"], rows))
+    if "min_tension" in metrics:
+        console.print(f"tensions: {metrics['min_tension']:.4g} N to "
+                      f"{metrics['max_tension']:.4g} N")
     console.print(f"events: {run.events}")
+    if run.events.get("slack_events", 0):
+        if sc.plant.model == "elastic":
+            console.print("[yellow]warning:[/] cables went slack during the run "
+                          "(see slack_<cable> in the time series)")
+        else:
+            console.print("[yellow]warning:[/] a cable tension went negative: a real cable "
+                          "would have gone slack, which the inextensible model cannot "
+                          "represent; treat this run as invalid from there on or use "
+                          "plant.model: elastic")
 
 
 def dynamics_cmd(

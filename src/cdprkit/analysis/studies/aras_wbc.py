@@ -52,21 +52,16 @@ ANCHOR_SCALE = 1.03  #: the controller's anchor coordinates are 3 % too large ..
 ANCHOR_STD = 0.03  #: m ... and each coordinate is off by N(0, 3 cm)
 MODEL_SEED = 4
 TENSION_NOISE = 0.5  #: N, std of the force-sensor noise
-#: N s, axial cable damping added to the library arascam (which has none): with undamped
-#: elastic cables the torque-driven drum and the cable form a lossless spring-inertia pair
-#: and the cascade's force loop diverges (slack, kN tensions); 500 N s is about 2 % of the
-#: critical damping of that mode
-CABLE_DAMPING = 500.0
 
 
 def study_robot() -> Any:
-    """``arascam`` with the axial cable damping ``CABLE_DAMPING``."""
-    from ...model import RobotSpec, compile_robot, load_spec
+    """The library ``arascam`` (its cables carry 500 N s of axial damping, about 2 % of the
+    critical damping of the cable-drum mode: with undamped elastic cables the torque-driven
+    drum and the cable form a lossless spring-inertia pair and the cascade's force loop
+    diverges, with slack cables and kN tensions)."""
+    from ...model import load_robot
 
-    data = load_spec("arascam").model_dump(mode="json")
-    for c in data["cables"]:
-        c["damping"] = CABLE_DAMPING
-    return compile_robot(RobotSpec.model_validate(data))
+    return load_robot("arascam")
 
 #: the two controllers compared: the same outer pose PD (Kp = 400 N/m, Kv = 60 N s/m) and
 #: force distribution; cascade: inner force PI (Kp_t = 0.5, Ki_t = 20 1/s); wave: admittance
@@ -166,7 +161,8 @@ def run(quick: bool = False) -> StudyResult:
                      **{f"rms_{a}": tr[f"rms_{a}"] for a in axes},
                      **{f"max_{a}": tr[f"max_{a}"] for a in axes}})
     finite_rows(rows, NAME)
-    settings = {"robot": f"arascam with cable damping {CABLE_DAMPING:g} N s",
+    settings = {"robot": "arascam (library; cable damping "
+                         f"{float(robot.cable_damping[0]):g} N s)",
                 "plant": "elastic, rk4, substeps auto",
                 "control_rate_hz": RATE, "duration_s": duration,
                 "trajectory": scs[next(iter(scs))]["trajectory"],
@@ -217,8 +213,8 @@ def comparison_text(rows: list[dict[str, Any]], quick: bool) -> list[str]:
         "- The circle's centre, radius and lap time are read off Figs. 6 and 10; the robot is "
         "a point mass with point cable exits and straight elastic cables (EA = 1e5 N): no "
         "sag, no pulley geometry, no camera-gimbal swing, which the real ARAS-CAM has.\n"
-        "- The library arascam has undamped cables; we add 500 N s of axial damping "
-        "(about 2 % of critical): without it the torque-driven drums and elastic cables form "
+        "- The paper gives no cable damping; the library arascam assumes 500 N s of axial "
+        "damping (about 2 % of critical): without it the torque-driven drums and elastic cables form "
         "lossless spring-inertia pairs and the cascade's force loop diverges into slack "
         "cables and kN tensions, while the wave controller (length feedback) stays stable.\n"
         "- Our cascade measures the true pose (as with an external tracker); in the paper "

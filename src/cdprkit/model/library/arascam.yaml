@@ -10,7 +10,7 @@ metadata:
     - "Workspace given explicitly because all anchors lie at height h (the anchors' bounding box is flat in z): x and y within the anchor rectangle, z from 0.5 m above the floor to h - 0.5 m = 3.75 m; near the anchor plane the cables become horizontal and the tensions needed to hold the weight grow without bound. On the edges of the anchor rectangle the weight cannot be held with every cable at t_min or more; the interior can."
     - "Home pose (0, 0, 2.75) m: every cable is 4.22 m long there, matching the cable lengths at the start of Fig. 8 (about 3.8-4.6 m)."
     - "Gravity 9.81 m/s^2 along -z (weight 44.1 N; the measured tensions of Fig. 9 are 10-40 N)."
-    - "Tension limits 1 N to 300 N, drum radius 0.03 m, gear ratio 1, winch inertia 1e-3 kg m^2, winch damping 0.01 N m s/rad, encoder 4096 ticks/rev, cable stiffness EA = 1e5 N (about a 2 mm Dyneema line) and no axial damping are not given in the paper."
+    - "Tension limits 1 N to 300 N, drum radius 0.03 m, gear ratio 1, winch inertia 1e-3 kg m^2, winch damping 0.01 N m s/rad, encoder 4096 ticks/rev, cable stiffness EA = 1e5 N (about a 2 mm Dyneema line) and the axial damping 500 N s (about 2 % of the critical damping of the cable-drum mode; with undamped cables a torque-driven drum and its cable form a lossless spring-inertia pair and force control diverges) are not given in the paper."
 gravity: [0.0, 0.0, -9.81]
 platform:
   mass: 4.5
@@ -21,7 +21,7 @@ cable_defaults:
   gear_ratio: 1.0
   encoder_ticks: 4096
   stiffness_EA: 1.0e5
-  damping: 0.0
+  damping: 500.0
   t_min: 1.0
   t_max: 300.0
 cables:
