@@ -23,7 +23,10 @@ from .base import (
     ControllerConfig,
     register_controller,
     rob_cable,
+    rob_geom,
+    rob_gravity,
     rob_m,
+    rob_mass,
     rob_motion,
     rob_n,
 )
@@ -64,6 +67,15 @@ def tensions_for_accel(q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, rob: np.n
     """
     n = rob_n(rob)
     m = rob_m(rob)
+    motion = rob_motion(rob)
+    if motion == 0 or motion == 2:
+        point = True
+        geom = rob_geom(rob)
+        for i in range(m):
+            if not geom[i, 6] <= 0.0:
+                point = False
+        if point:
+            return point_tensions_for_accel(q, qdd, rob, ws, t)
     _L, _U, W, R = model_ik(rob, q, ws)
     j = ik_ws_size(n, m)
     M = view2d(ws[j:j + n * n], n, n)
@@ -75,6 +87,46 @@ def tensions_for_accel(q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, rob: np.n
     iw = ws[j + 4 * n:]
     twist_acc_from_pose_into(rob_motion(rob), q, qd, qdd, nu, nud)
     inverse_dynamics_into(rob, R, nu, nud, M, h, f)
+    return saturated_icf(W, f, rob_cable(rob, 4), rob_cable(rob, 5), t, iw)
+
+
+@njit(cache=True, error_model="numpy")  # L = 0: u = NaN as in the general IK, no raise
+def point_tensions_for_accel(q: np.ndarray, qdd: np.ndarray, rob: np.ndarray, ws: np.ndarray,
+                             t: np.ndarray) -> int:
+    """:func:`tensions_for_accel` of a translating platform with point exits (motion codes 0
+    and 2, no pulleys): ``R = 1``, ``M = m 1`` and ``h = -m g``, so ``f = m (q_dd - g)``, and
+    the IK ``u_i = (a_i - q - b_i) / L_i`` in one pass (same layout of ``ws``: ``L``, ``U``,
+    ``W`` as :func:`cdprkit.control._kernels.model_ik`). Same numbers up to the last bits."""
+    q, qdd, rob, ws, t = borrow(q), borrow(qdd), borrow(rob), borrow(ws), borrow(t)
+    n = rob_n(rob)
+    m = rob_m(rob)
+    geom = rob_geom(rob)
+    L = ws[0:m]
+    U = view2d(ws[m:4 * m], m, 3)
+    j = 4 * m
+    W = view2d(ws[j:j + n * m], n, m)
+    q2 = q[2] if n == 3 else 0.0
+    for i in range(m):
+        c0 = geom[i, 0] - (q[0] + geom[i, 3])
+        c1 = geom[i, 1] - (q[1] + geom[i, 4])
+        c2 = geom[i, 2] - (q2 + geom[i, 5])
+        Li = np.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
+        r = 1.0 / Li
+        L[i] = Li
+        U[i, 0] = c0 * r
+        U[i, 1] = c1 * r
+        U[i, 2] = c2 * r
+        W[0, i] = U[i, 0]
+        W[1, i] = U[i, 1]
+        if n == 3:
+            W[2, i] = U[i, 2]
+    j = ik_ws_size(n, m) + n * n
+    f = ws[j + 3 * n:j + 4 * n]
+    iw = ws[j + 4 * n:]
+    mass = rob_mass(rob)
+    g = rob_gravity(rob)
+    for a in range(n):
+        f[a] = -(mass * g[a]) + mass * qdd[a]
     return saturated_icf(W, f, rob_cable(rob, 4), rob_cable(rob, 5), t, iw)
 
 

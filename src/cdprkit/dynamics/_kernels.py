@@ -65,7 +65,23 @@ def state_size(n: int, m: int, plant: int, servo: bool) -> int:
 
 
 def plant_ws_size(n: int, m: int) -> int:
-    """Length of the scratch :func:`rhs_into` needs."""
+    """Length of the scratch :func:`rhs_into` needs (the evaluation views of :func:`_views`,
+    then the run constants of :func:`plant_setup`)."""
+    return _point_base(n, m) + POINT_HEAD + POINT_FIELDS * m
+
+
+#: header of the run constants (:func:`plant_setup`): ``[path, A (6: a00 a01 a02 a11 a12
+#: a22), b (3)]`` (``path`` 1 for the point-mass path, 0 for the general one; ``A`` and ``b``
+#: the command-independent part of the last point-mass evaluation, for the reuse)
+POINT_HEAD = 16
+#: per-cable run constants and point-mass evaluation values, ``m`` each: ``a - b`` (3),
+#: ``J / r^2``, ``C / r^2``, cable force and motor torque per unit command (``1, r / g`` for
+#: tension commands, ``g / r, 1`` for torques), ``u`` (3)
+POINT_FIELDS = 10
+
+
+@njit(cache=True, inline="always")
+def _point_base(n: int, m: int) -> int:
     return 12 * m + 2 * n * m + 3 * n * n + 6 * n + 48
 
 
@@ -384,9 +400,337 @@ def _servo_torque(pc: np.ndarray, sp: float, ang: float, spd: float, z: float) -
     return -u
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
+def plant_setup(rob: np.ndarray, pc: np.ndarray, ws: np.ndarray) -> None:
+    """Choose the evaluation path of a run once and store its per-cable constants in ``ws``.
+
+    The point-mass path (:func:`_rhs_point`) serves translating platforms (motion codes 0 and
+    2: ``R = 1``, no centre-of-mass offset, ``M = m 1``) with point exits on the ``rigid`` and
+    ``rigid_winch`` plants under tension or torque commands; every other case takes the
+    general path of :func:`_rhs`. Same equations; results may differ in the last bits.
+    Every evaluation into ``ws`` (:func:`_rhs`) needs this call first (the public
+    :func:`rhs_into`, :func:`integrate` and the simulation loops make it).
+    """
+    rob, pc, ws = borrow(rob), borrow(pc), borrow(ws)
+    motion = int(rob[0])
+    n = int(rob[1])
+    m = int(rob[2])
+    plant = int(pc[0])
+    kind = int(pc[1])
+    o = _point_base(n, m)
+    g = view2d(rob[19:19 + 16 * m], m, 16)
+    c = 19 + 16 * m
+    ok = ((motion == 0 or motion == 2) and (plant == RIGID or plant == RIGID_WINCH)
+          and (kind == CMD_TENSION or kind == CMD_TORQUE) and rob[3] > 0.0)
+    for i in range(m):
+        if not g[i, 6] <= 0.0:
+            ok = False
+    for j in range(POINT_HEAD):
+        ws[o + j] = 0.0
+    ws[o] = 1.0 if ok else 0.0
+    k = view2d(ws[o + POINT_HEAD:o + POINT_HEAD + POINT_FIELDS * m], POINT_FIELDS, m)
+    for i in range(m):
+        rd = rob[c + i]
+        r2 = rd * rd
+        k[0, i] = g[i, 0] - g[i, 3]
+        k[1, i] = g[i, 1] - g[i, 4]
+        k[2, i] = g[i, 2] - g[i, 5]
+        k[3, i] = rob[c + m + i] / r2
+        k[4, i] = rob[c + 2 * m + i] / r2
+        # cable force and motor torque per unit command (exactly 1 for the identity)
+        k[5, i] = 1.0 if kind == CMD_TENSION else rob[c + 3 * m + i] / rd
+        k[6, i] = rd / rob[c + 3 * m + i] if kind == CMD_TENSION else 1.0
+
+
+@njit(cache=True, error_model="numpy")
+def _point_stage(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
+                 xdot: np.ndarray, ws: np.ndarray) -> None:
+    """:func:`_rhs_point` of a ``rigid_winch`` plant without the cable signals and without
+    keeping anything for a reuse (the intermediate integrator stages): the same numbers in
+    one lean pass over the cables."""
+    x, cmd, wext, rob, xdot, ws = borrow(x), borrow(cmd), borrow(wext), borrow(rob), \
+        borrow(xdot), borrow(ws)
+    n = int(rob[1])
+    m = int(rob[2])
+    o = _point_base(n, m)
+    k = view2d(ws[o + POINT_HEAD:o + POINT_HEAD + POINT_FIELDS * m], POINT_FIELDS, m)
+    mass = rob[3]
+    q0 = x[0]
+    q1 = x[1]
+    if n == 2:
+        v0 = x[2]
+        v1 = x[3]
+        vv = v0 * v0 + v1 * v1
+        a00 = mass
+        a11 = mass
+        a01 = 0.0
+        b0 = wext[0] + mass * rob[16]
+        b1 = wext[1] + mass * rob[17]
+        for i in range(m):
+            c0 = k[0, i] - q0
+            c1 = k[1, i] - q1
+            c2 = k[2, i] - 0.0
+            r = 1.0 / np.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
+            e0 = c0 * r
+            e1 = c1 * r
+            uv = e0 * v0 + e1 * v1
+            lv = (vv - uv * uv) * r
+            dj = k[3, i]
+            f = k[5, i] * cmd[i] + (dj * lv - k[4, i] * uv)
+            b0 += e0 * f
+            b1 += e1 * f
+            a00 += dj * e0 * e0
+            a01 += dj * e0 * e1
+            a11 += dj * e1 * e1
+        det = a00 * a11 - a01 * a01
+        if a00 > 0.0 and det > 0.0:
+            idet = 1.0 / det
+            xdot[2] = (a11 * b0 - a01 * b1) * idet
+            xdot[3] = (a00 * b1 - a01 * b0) * idet
+        else:
+            xdot[2] = np.nan
+            xdot[3] = np.nan
+        xdot[0] = v0
+        xdot[1] = v1
+        return
+    q2 = x[2]
+    v0 = x[3]
+    v1 = x[4]
+    v2 = x[5]
+    vv = v0 * v0 + v1 * v1 + v2 * v2
+    a00 = mass
+    a11 = mass
+    a22 = mass
+    a01 = 0.0
+    a02 = 0.0
+    a12 = 0.0
+    b0 = wext[0] + mass * rob[16]
+    b1 = wext[1] + mass * rob[17]
+    b2 = wext[2] + mass * rob[18]
+    for i in range(m):
+        c0 = k[0, i] - q0
+        c1 = k[1, i] - q1
+        c2 = k[2, i] - q2
+        r = 1.0 / np.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
+        e0 = c0 * r
+        e1 = c1 * r
+        e2 = c2 * r
+        uv = e0 * v0 + e1 * v1 + e2 * v2
+        lv = (vv - uv * uv) * r
+        dj = k[3, i]
+        f = k[5, i] * cmd[i] + (dj * lv - k[4, i] * uv)
+        b0 += e0 * f
+        b1 += e1 * f
+        b2 += e2 * f
+        a00 += dj * e0 * e0
+        a01 += dj * e0 * e1
+        a11 += dj * e1 * e1
+        a02 += dj * e0 * e2
+        a12 += dj * e1 * e2
+        a22 += dj * e2 * e2
+    c00 = a11 * a22 - a12 * a12
+    c01 = a02 * a12 - a01 * a22
+    c02 = a01 * a12 - a02 * a11
+    c11 = a00 * a22 - a02 * a02
+    c12 = a01 * a02 - a00 * a12
+    c22 = a00 * a11 - a01 * a01
+    det = a00 * c00 + a01 * c01 + a02 * c02
+    if a00 > 0.0 and c22 > 0.0 and det > 0.0:
+        idet = 1.0 / det
+        xdot[3] = (c00 * b0 + c01 * b1 + c02 * b2) * idet
+        xdot[4] = (c01 * b0 + c11 * b1 + c12 * b2) * idet
+        xdot[5] = (c02 * b0 + c12 * b1 + c22 * b2) * idet
+    else:
+        xdot[3] = np.nan
+        xdot[4] = np.nan
+        xdot[5] = np.nan
+    xdot[0] = v0
+    xdot[1] = v1
+    xdot[2] = v2
+
+
+# inlined build for the integrator stages (one copy, in :func:`integrate_prepared`)
+_point_stage_inline = njit(inline="always", error_model="numpy")(_point_stage.py_func)
+
+
+@njit(cache=True, error_model="numpy")
+def _rhs_point(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
+               pc: np.ndarray, xdot: np.ndarray, ws: np.ndarray, kin_ready: bool,
+               signals: bool) -> None:
+    """:func:`_rhs` for a translating platform (see :func:`plant_setup`), in one pass over
+    the cables with the run constants.
+
+    With ``c_i = (a_i - b_i) - p``, ``L_i = |c_i|``, ``u_i = c_i / L_i``, ``v`` the platform
+    velocity: ``l_dot_i = -u_i . v``, ``lvp_i = (|v|^2 - (u_i . v)^2) / L_i``, and
+    ``(m 1 + sum_i D_J,i u_i u_i^T) a = sum_i u_i f_i + w_ext + m g`` with the cable force
+    ``f_i = g tau_i / r + D_J,i lvp_i + D_C,i l_dot_i`` (``rigid``: ``f_i = max(t_i, 0)``, no
+    winch terms, ``a = b / m``), solved in closed form (2 x 2 or 3 x 3 adjugate). Without
+    ``signals`` the cable signals in ``ws`` (tensions, torques, slack) are not written.
+    """
+    x, cmd, wext, rob = borrow(x), borrow(cmd), borrow(wext), borrow(rob)
+    pc, xdot, ws = borrow(pc), borrow(xdot), borrow(ws)
+    n = int(rob[1])
+    m = int(rob[2])
+    winch = int(pc[0]) == RIGID_WINCH
+    L = ws[0:m]
+    ld = ws[m:2 * m]
+    t = ws[2 * m:3 * m]
+    tau = ws[3 * m:4 * m]
+    slack = ws[4 * m:5 * m]
+    lvp = ws[5 * m:6 * m]
+    o = _point_base(n, m)
+    hd = ws[o:o + POINT_HEAD]
+    k = view2d(ws[o + POINT_HEAD:o + POINT_HEAD + POINT_FIELDS * m], POINT_FIELDS, m)
+    three = n == 3
+    q0 = x[0]
+    q1 = x[1]
+    q2 = x[2] if three else 0.0
+    v0 = x[n]
+    v1 = x[n + 1]
+    v2 = x[n + 2] if three else 0.0
+    mass = rob[3]
+    if kin_ready:
+        a00, a01, a02, a11, a12, a22 = hd[1], hd[2], hd[3], hd[4], hd[5], hd[6]
+        b0, b1, b2 = hd[7], hd[8], hd[9]
+        for i in range(m):
+            f = k[5, i] * cmd[i]
+            if not winch:
+                slack[i] = 1.0 if f <= 0.0 else 0.0
+                f = f if f > 0.0 else 0.0
+                t[i] = f
+            tau[i] = k[6, i] * cmd[i]
+            b0 += k[7, i] * f
+            b1 += k[8, i] * f
+            b2 += k[9, i] * f
+    else:
+        vv = v0 * v0 + v1 * v1 + v2 * v2
+        a00 = mass
+        a11 = mass
+        a22 = mass
+        a01 = 0.0
+        a02 = 0.0
+        a12 = 0.0
+        # command-independent part (kept for the reuse), then with the cable forces
+        c0_ = wext[0] + mass * rob[16]
+        c1_ = wext[1] + mass * rob[17]
+        c2_ = wext[2] + mass * rob[18] if three else 0.0
+        b0 = c0_
+        b1 = c1_
+        b2 = c2_
+        for i in range(m):
+            c0 = k[0, i] - q0
+            c1 = k[1, i] - q1
+            c2 = k[2, i] - q2
+            Li = np.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
+            r = 1.0 / Li
+            e0 = c0 * r
+            e1 = c1 * r
+            e2 = c2 * r
+            uv = e0 * v0 + e1 * v1 + e2 * v2
+            lv = (vv - uv * uv) * r
+            L[i] = Li
+            ld[i] = -uv
+            lvp[i] = lv
+            k[7, i] = e0
+            k[8, i] = e1
+            k[9, i] = e2
+            f = k[5, i] * cmd[i]
+            if signals:
+                tau[i] = k[6, i] * cmd[i]
+            if winch:
+                dj = k[3, i]
+                g = dj * lv - k[4, i] * uv
+                if signals:
+                    c0_ += e0 * g
+                    c1_ += e1 * g
+                    c2_ += e2 * g
+                f += g
+                a00 += dj * e0 * e0
+                a01 += dj * e0 * e1
+                a11 += dj * e1 * e1
+                a02 += dj * e0 * e2
+                a12 += dj * e1 * e2
+                a22 += dj * e2 * e2
+            else:
+                if signals:
+                    slack[i] = 1.0 if f <= 0.0 else 0.0
+                f = f if f > 0.0 else 0.0
+                if signals:
+                    t[i] = f
+            b0 += e0 * f
+            b1 += e1 * f
+            b2 += e2 * f
+        if signals:
+            hd[1], hd[2], hd[3], hd[4], hd[5], hd[6] = a00, a01, a02, a11, a12, a22
+            if winch:
+                hd[7], hd[8], hd[9] = c0_, c1_, c2_
+            else:
+                hd[7], hd[8], hd[9] = (wext[0] + mass * rob[16], wext[1] + mass * rob[17],
+                                       wext[2] + mass * rob[18] if three else 0.0)
+    if not winch:
+        acc0 = b0 / mass
+        acc1 = b1 / mass
+        acc2 = b2 / mass
+    elif three:
+        c00 = a11 * a22 - a12 * a12
+        c01 = a02 * a12 - a01 * a22
+        c02 = a01 * a12 - a02 * a11
+        c11 = a00 * a22 - a02 * a02
+        c12 = a01 * a02 - a00 * a12
+        c22 = a00 * a11 - a01 * a01
+        det = a00 * c00 + a01 * c01 + a02 * c02
+        if a00 > 0.0 and c22 > 0.0 and det > 0.0:
+            idet = 1.0 / det
+            acc0 = (c00 * b0 + c01 * b1 + c02 * b2) * idet
+            acc1 = (c01 * b0 + c11 * b1 + c12 * b2) * idet
+            acc2 = (c02 * b0 + c12 * b1 + c22 * b2) * idet
+        else:
+            acc0 = acc1 = acc2 = np.nan
+    else:
+        det = a00 * a11 - a01 * a01
+        acc2 = 0.0
+        if a00 > 0.0 and det > 0.0:
+            idet = 1.0 / det
+            acc0 = (a11 * b0 - a01 * b1) * idet
+            acc1 = (a00 * b1 - a01 * b0) * idet
+        else:
+            acc0 = acc1 = np.nan
+    if winch and signals:
+        for i in range(m):
+            f = k[5, i] * cmd[i]
+            s = lvp[i] - (k[7, i] * acc0 + k[8, i] * acc1 + k[9, i] * acc2)
+            ti = f + k[3, i] * s + k[4, i] * ld[i]
+            t[i] = ti
+            slack[i] = 1.0 if ti <= 0.0 else 0.0
+    xdot[0] = v0
+    xdot[1] = v1
+    xdot[n] = acc0
+    xdot[n + 1] = acc1
+    if three:
+        xdot[2] = v2
+        xdot[5] = acc2
+
+
+@njit(cache=True, inline="always")
 def _rhs(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
-         pc: np.ndarray, xdot: np.ndarray, ws: np.ndarray, kin_ready: bool) -> None:
+         pc: np.ndarray, xdot: np.ndarray, ws: np.ndarray, kin_ready: bool,
+         signals: bool = True) -> None:
+    """The plant right-hand side on the path :func:`plant_setup` chose for ``ws``: the
+    point-mass :func:`_rhs_point` or the general :func:`_rhs_general` (equations there)."""
+    x, cmd, wext, rob = borrow(x), borrow(cmd), borrow(wext), borrow(rob)
+    pc, xdot, ws = borrow(pc), borrow(xdot), borrow(ws)
+    if ws[_point_base(int(rob[1]), int(rob[2]))] == 1.0:
+        if not (signals or kin_ready) and int(pc[0]) == RIGID_WINCH:
+            _point_stage(x, cmd, wext, rob, xdot, ws)
+        else:
+            _rhs_point(x, cmd, wext, rob, pc, xdot, ws, kin_ready, signals)
+    else:
+        _rhs_general(x, cmd, wext, rob, pc, xdot, ws, kin_ready)
+
+
+@njit(cache=True)
+def _rhs_general(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
+                 pc: np.ndarray, xdot: np.ndarray, ws: np.ndarray, kin_ready: bool) -> None:
     """Time derivative ``xdot`` of the plant state under command ``cmd`` (m,) (held).
 
     Parameters
@@ -396,11 +740,16 @@ def _rhs(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
         length m).
     wext : (n,) external wrench on the platform (N, N m), world frame, excluding gravity.
     rob : packed robot (``cdprkit.control.base.pack_robot``), the true plant.
-    pc : plant config (module docstring). ws : (plant_ws_size(n, m),) scratch; holds the
-        cable signals of this evaluation on return.
+    pc : plant config (module docstring). ws : (plant_ws_size(n, m),) scratch, prepared by
+        :func:`plant_setup` for this ``rob`` and ``pc`` (it picks the point-mass path
+        :func:`_rhs_point` or this general one, :func:`_rhs`); holds the cable signals of
+        this evaluation on return.
     kin_ready : the command-independent part (IK, cable speeds and velocity products, mass
         matrix, bias wrench) is already in ``ws`` from an evaluation at the same ``x`` (the
         loop measures ``x_k`` and then evaluates ``k1`` there under the new command).
+    signals (of :func:`_rhs`) : write the cable signals (tensions, torques, slack) into
+        ``ws``; false for the intermediate integrator stages (the point-mass path then skips
+        them, this one always writes them).
 
     Notes
     -----
@@ -544,11 +893,21 @@ def _rhs(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
 @njit(cache=True)
 def rhs_into(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
              pc: np.ndarray, xdot: np.ndarray, ws: np.ndarray) -> None:
-    """Time derivative of the plant state (see :func:`_rhs` for the equations)."""
+    """Time derivative of the plant state (see :func:`_rhs` for the equations); any ``ws``
+    (runs :func:`plant_setup` first)."""
+    plant_setup(rob, pc, ws)
     _rhs(x, cmd, wext, rob, pc, xdot, ws, False)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
+def rhs_prepared_into(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
+                      pc: np.ndarray, xdot: np.ndarray, ws: np.ndarray) -> None:
+    """:func:`rhs_into` into a ``ws`` that :func:`plant_setup` already prepared for this
+    ``rob`` and ``pc`` (the loops: once per run). Same numbers."""
+    _rhs(x, cmd, wext, rob, pc, xdot, ws, False)
+
+
+@njit(cache=True, inline="always")
 def rhs_reuse_into(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
                    pc: np.ndarray, xdot: np.ndarray, ws: np.ndarray) -> None:
     """:func:`rhs_into` at the ``x`` of the previous evaluation into the same ``ws`` (only
@@ -574,6 +933,9 @@ def rk4_step(x: np.ndarray, h: float, cmd: np.ndarray, wext: np.ndarray, rob: np
     """
     S = x.shape[0]
     xt = iws[4 * S:5 * S]
+    # the point-mass rigid-winch path (plant_setup) takes its lean stage kernel
+    stage_point = (ws[_point_base(int(rob[1]), int(rob[2]))] == 1.0
+                   and int(pc[0]) == RIGID_WINCH)
     for stage in range(4):
         k = iws[stage * S:(stage + 1) * S]
         if stage == 0:
@@ -586,7 +948,10 @@ def rk4_step(x: np.ndarray, h: float, cmd: np.ndarray, wext: np.ndarray, rob: np
             kp = iws[(stage - 1) * S:stage * S]
             for j in range(S):
                 xt[j] = x[j] + c * kp[j]
-        _rhs(xt, cmd, wext, rob, pc, k, ws, False)
+        if stage_point:
+            _point_stage_inline(xt, cmd, wext, rob, k, ws)
+        else:
+            _rhs(xt, cmd, wext, rob, pc, k, ws, False, False)
     for j in range(S):
         x[j] += h / 6.0 * (iws[j] + 2.0 * iws[S + j] + 2.0 * iws[2 * S + j] + iws[3 * S + j])
 
@@ -605,7 +970,7 @@ def semi_implicit_euler_step(x: np.ndarray, h: float, cmd: np.ndarray, wext: np.
     m = int(rob[2])
     k1 = iws[0:S]
     if not k1_ready:
-        _rhs(x, cmd, wext, rob, pc, k1, ws, False)
+        _rhs(x, cmd, wext, rob, pc, k1, ws, False, False)
     elastic = int(pc[0]) == ELASTIC
     for a in range(n):
         x[n + a] += h * k1[n + a]
@@ -626,7 +991,19 @@ def semi_implicit_euler_step(x: np.ndarray, h: float, cmd: np.ndarray, wext: np.
 def integrate(x: np.ndarray, h: float, nsub: int, method: int, cmd: np.ndarray,
               wext: np.ndarray, rob: np.ndarray, pc: np.ndarray, ws: np.ndarray,
               iws: np.ndarray, k1_ready: bool) -> None:
-    """``nsub`` substeps of length ``h``; ``method`` 0 RK4, 1 semi-implicit Euler."""
+    """``nsub`` substeps of length ``h``; ``method`` 0 RK4, 1 semi-implicit Euler; any ``ws``
+    (runs :func:`plant_setup` first; ``k1_ready`` needs ``ws`` prepared already)."""
+    if not k1_ready:
+        plant_setup(rob, pc, ws)
+    integrate_prepared(x, h, nsub, method, cmd, wext, rob, pc, ws, iws, k1_ready)
+
+
+@njit(cache=True)
+def integrate_prepared(x: np.ndarray, h: float, nsub: int, method: int, cmd: np.ndarray,
+                       wext: np.ndarray, rob: np.ndarray, pc: np.ndarray, ws: np.ndarray,
+                       iws: np.ndarray, k1_ready: bool) -> None:
+    """:func:`integrate` into a ``ws`` prepared by :func:`plant_setup` (the loops). The
+    intermediate evaluations leave the cable signals in ``ws`` unspecified."""
     for s in range(nsub):
         ready = k1_ready and s == 0
         if method == 0:

@@ -20,7 +20,13 @@ import numpy as np
 from numba import njit, prange, types
 
 from .._views import borrow
-from ..dynamics._kernels import ELASTIC, integrate, rhs_into, rhs_reuse_into
+from ..dynamics._kernels import (
+    ELASTIC,
+    integrate_prepared,
+    plant_setup,
+    rhs_prepared_into,
+    rhs_reuse_into,
+)
 
 STATUS_SIZE = 8
 OK = 0
@@ -74,10 +80,19 @@ def _normal(rng: np.ndarray) -> float:
 @njit(cache=True)
 def true_signals(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
                  pc: np.ndarray, pws: np.ndarray, xdot: np.ndarray, mt: np.ndarray) -> None:
-    """Evaluate the plant at ``x`` under ``cmd``; write the measurement layout into ``mt``."""
+    """Evaluate the plant at ``x`` under ``cmd``; write the measurement layout into ``mt``
+    (any ``pws``: prepares it with :func:`~cdprkit.dynamics._kernels.plant_setup`)."""
+    plant_setup(rob, pc, pws)
+    _true_signals(x, cmd, wext, rob, pc, pws, xdot, mt)
+
+
+@njit(cache=True, inline="always")
+def _true_signals(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
+                  pc: np.ndarray, pws: np.ndarray, xdot: np.ndarray, mt: np.ndarray) -> None:
+    """:func:`true_signals` into a ``pws`` prepared for this run."""
     n = int(rob[1])
     m = int(rob[2])
-    rhs_into(x, cmd, wext, rob, pc, xdot, pws)
+    rhs_prepared_into(x, cmd, wext, rob, pc, xdot, pws)
     o = 19 + 16 * m
     rd = rob[o:o + m]
     gr = rob[o + 3 * m:o + 4 * m]
@@ -111,7 +126,7 @@ def sense(k: int, mt: np.ndarray, sc: np.ndarray, rob_c: np.ndarray, rng: np.nda
     m = int(rob_c[2])
     M = mt.shape[0]
     D = int(sc[9])
-    row = mbuf[k % (D + 1)]
+    row = meas if D == 0 else mbuf[k % (D + 1)]  # no delay: no buffer
     for j in range(M):
         row[j] = mt[j]
     b = 3 * n
@@ -135,9 +150,10 @@ def sense(k: int, mt: np.ndarray, sc: np.ndarray, rob_c: np.ndarray, rng: np.nda
             for j in range(o, o + sizes[f]):
                 row[j] += s * _normal(rng)
         o += sizes[f]
-    src = mbuf[(k - D if k >= D else 0) % (D + 1)]
-    for j in range(M):
-        meas[j] = src[j]
+    if D > 0:
+        src = mbuf[(k - D if k >= D else 0) % (D + 1)]
+        for j in range(M):
+            meas[j] = src[j]
 
 
 @njit(cache=True)
@@ -147,6 +163,9 @@ def pre_step(k: int, x: np.ndarray, cmd_prev: np.ndarray, wext: np.ndarray,
              mbuf: np.ndarray, meas: np.ndarray, bounds: np.ndarray,
              status: np.ndarray) -> int:
     """Measure ``x_k``, check it, and fill ``meas``; returns a stop reason (0 = go on).
+
+    ``pws`` prepared for the run by :func:`~cdprkit.dynamics._kernels.plant_setup` (as the
+    loops do once, before the first period).
 
     ``bounds`` (2, n): lower and upper pose limits (the workspace box widened by the
     scenario's margin); leaving them, a non-finite state or a cable length <= 0 stops.
@@ -163,7 +182,7 @@ def pre_step(k: int, x: np.ndarray, cmd_prev: np.ndarray, wext: np.ndarray,
             if x[a] < bounds[0, a] or x[a] > bounds[1, a]:
                 code = OUT_OF_BOUNDS
     if code == OK:
-        true_signals(x, cmd_prev, wext, rob_p, pc, pws, iws[S:2 * S], mt)
+        _true_signals(x, cmd_prev, wext, rob_p, pc, pws, iws[S:2 * S], mt)
         for i in range(m):
             if not (pws[i] > 0.0):
                 code = ZERO_LENGTH
@@ -179,8 +198,10 @@ def pre_step(k: int, x: np.ndarray, cmd_prev: np.ndarray, wext: np.ndarray,
 def post_step(k: int, row: int, t: float, dt: float, nsub: int, method: int, x: np.ndarray,
               out: np.ndarray, cmd_prev: np.ndarray, ref: np.ndarray, wext: np.ndarray,
               rob_p: np.ndarray, pc: np.ndarray, pws: np.ndarray, iws: np.ndarray,
-              rec: np.ndarray, status: np.ndarray, do_record: bool) -> int:
-    """Record row ``row`` (if ``do_record``) and integrate over one control period."""
+              mt: np.ndarray, rec: np.ndarray, status: np.ndarray, do_record: bool) -> int:
+    """Record row ``row`` (if ``do_record``) and integrate over one control period; ``mt``
+    the true signals of ``x_k`` from :func:`pre_step` (the recorded motor angles and
+    speeds)."""
     n = int(rob_p[1])
     m = int(rob_p[2])
     S = x.shape[0]
@@ -193,12 +214,8 @@ def post_step(k: int, row: int, t: float, dt: float, nsub: int, method: int, x: 
         cmd_prev[i] = out[i]
     rhs_reuse_into(x, out, wext, rob_p, pc, iws[0:S], pws)  # x_k was measured by pre_step
     o = 19 + 16 * m
-    rd = rob_p[o:o + m]
-    gr = rob_p[o + 3 * m:o + 4 * m]
     tmin = rob_p[o + 4 * m:o + 5 * m]
     tmax = rob_p[o + 5 * m:o + 6 * m]
-    Lh = rob_p[o + 6 * m:o + 7 * m]
-    elastic = int(pc[0]) == ELASTIC
     for i in range(m):
         sl = pws[4 * m + i]
         if sl > 0.5:
@@ -224,18 +241,14 @@ def post_step(k: int, row: int, t: float, dt: float, nsub: int, method: int, x: 
             r[b + m + i] = pws[m + i]
             r[b + 2 * m + i] = pws[2 * m + i]
             r[b + 3 * m + i] = pws[3 * m + i]
-            if elastic:
-                r[b + 4 * m + i] = gr[i] * x[2 * n + i]
-                r[b + 5 * m + i] = gr[i] * x[2 * n + m + i]
-            else:
-                r[b + 4 * m + i] = gr[i] * (pws[i] - Lh[i]) / rd[i]
-                r[b + 5 * m + i] = gr[i] * pws[m + i] / rd[i]
+            r[b + 4 * m + i] = mt[3 * n + 3 * m + i]
+            r[b + 5 * m + i] = mt[3 * n + 4 * m + i]
             r[b + 6 * m + i] = pws[4 * m + i]
             r[b + 7 * m + i] = out[i]
         for j in range(A):
             r[b + 8 * m + j] = out[m + j]
         status[7] = row + 1
-    integrate(x, dt / nsub, nsub, method, out, wext, rob_p, pc, pws, iws, True)
+    integrate_prepared(x, dt / nsub, nsub, method, out, wext, rob_p, pc, pws, iws, True)
     return OK
 
 
@@ -262,6 +275,9 @@ def _run_steps(step, k0: int, k1: int, dt: float, nsub: int, method: int, rec_ev
     cws, pws, iws, bounds, rec = borrow(cws), borrow(pws), borrow(iws), borrow(bounds), \
         borrow(rec)
     status = borrow(status)
+    plant_setup(rob_p, pc, pws)  # the plant's evaluation path, once per run (chunk)
+    row = 0
+    phase = 0  # (k - k0) % rec_every, without a division per period
     for k in range(k0, k1):
         code = pre_step(k, x, cmd_prev, wext[k], rob_p, rob_c, pc, sc, pws, iws, mt, rng,
                         mbuf, meas, bounds, status)
@@ -269,11 +285,14 @@ def _run_steps(step, k0: int, k1: int, dt: float, nsub: int, method: int, rec_ev
             return code
         t = k * dt
         step(t, dt, meas, refs[k], params, cstate, rob_c, cws, out)
-        rel = k - k0
-        code = post_step(k, rel // rec_every, t, dt, nsub, method, x, out, cmd_prev, refs[k],
-                         wext[k], rob_p, pc, pws, iws, rec, status, rel % rec_every == 0)
+        code = post_step(k, row, t, dt, nsub, method, x, out, cmd_prev, refs[k], wext[k],
+                         rob_p, pc, pws, iws, mt, rec, status, phase == 0)
         if code != OK:
             return code
+        phase += 1
+        if phase == rec_every:
+            phase = 0
+            row += 1
     return OK
 
 

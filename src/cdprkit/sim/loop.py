@@ -349,6 +349,7 @@ def _python_steps(step: Callable[..., None], k0: int, k1: int, p: Prepared, x: n
                   pws: np.ndarray, iws: np.ndarray, rec: np.ndarray,
                   status: np.ndarray) -> int:
     """The Python twin of :func:`cdprkit.sim._loop.run_steps` (same kernels, Python step)."""
+    DK.plant_setup(p.rob_p, p.pc, pws)
     for k in range(k0, k1):
         code = L.pre_step(k, x, cmd_prev, p.wext[k], p.rob_p, p.rob_c, p.pc, p.sc, pws, iws,
                           mt, rng, mbuf, meas, p.bounds, status)
@@ -357,7 +358,7 @@ def _python_steps(step: Callable[..., None], k0: int, k1: int, p: Prepared, x: n
         t = k * p.dt
         step(t, p.dt, meas, p.refs[k], p.params, cst, p.rob_c, cws, out)
         code = L.post_step(k, k - k0, t, p.dt, p.nsub, p.method, x, out, cmd_prev, p.refs[k],
-                           p.wext[k], p.rob_p, p.pc, pws, iws, rec, status, True)
+                           p.wext[k], p.rob_p, p.pc, pws, iws, mt, rec, status, True)
         if code != L.OK:
             return code
     return L.OK

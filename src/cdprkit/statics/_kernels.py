@@ -111,6 +111,43 @@ def _min_norm_step(W: np.ndarray, free: np.ndarray, fr: np.ndarray, tref: np.nda
     return True
 
 
+@njit(cache=True, inline="always")
+def _min_norm_step_2dof(W: np.ndarray, free: np.ndarray, fr: np.ndarray, tref: np.ndarray,
+                        t: np.ndarray) -> bool:
+    """:func:`_min_norm_step` for two DOF, the 2 x 2 system in closed form (the same pivot
+    test as :func:`_chol`: the pivots of ``W_F W_F^T`` are ``a00`` and ``det / a00``); leaves
+    no factor behind (for the closed forms, not the barycentric method)."""
+    m = W.shape[1]
+    r0 = fr[0]
+    r1 = fr[1]
+    a00 = 0.0
+    a01 = 0.0
+    a11 = 0.0
+    for i in range(m):
+        if free[i] > 0.5:
+            w0 = W[0, i]
+            w1 = W[1, i]
+            r0 -= w0 * tref[i]
+            r1 -= w1 * tref[i]
+            a00 += w0 * w0
+            a01 += w0 * w1
+            a11 += w1 * w1
+    dmax = max(a00, a11)
+    if not dmax > 0.0:
+        return False
+    thr = RANK_TOL * dmax
+    det = a00 * a11 - a01 * a01
+    if not (a00 > thr and det > thr * a00):
+        return False
+    idet = 1.0 / det
+    y0 = (a11 * r0 - a01 * r1) * idet
+    y1 = (a00 * r1 - a01 * r0) * idet
+    for i in range(m):
+        if free[i] > 0.5:
+            t[i] = tref[i] + W[0, i] * y0 + W[1, i] * y1
+    return True
+
+
 # --------------------------------------------------------------------------- closed forms
 def icf_workspace_size(n: int, m: int) -> int:
     """Length of the scratch array :func:`icf_into` and :func:`closed_form_into` need."""
@@ -145,7 +182,9 @@ def _closed_form_core(W: np.ndarray, f: np.ndarray, t_min: np.ndarray, t_max: np
     nfree = m
     clamps = 0
     while True:
-        if not _min_norm_step(W, free, fr, tm, t, A, rhs, y):
+        ok = (_min_norm_step_2dof(W, free, fr, tm, t) if n == 2
+              else _min_norm_step(W, free, fr, tm, t, A, rhs, y))
+        if not ok:
             return RANK_DEFICIENT if clamps == 0 else INFEASIBLE
         worst = -1
         wv = 0.0
