@@ -213,22 +213,53 @@ def pose_rate_map_into(motion: int, q: np.ndarray, G: np.ndarray) -> None:
         euler_rate_into(q[3], q[4], G[3:, 3:])
 
 
-@njit(cache=True)
-def _cholesky_solve(A: np.ndarray, b: np.ndarray, x: np.ndarray) -> bool:
-    """Solve ``A x = b`` in place for SPD ``A`` (n, n) (overwritten by its factor)."""
-    n = A.shape[0]
+@njit(cache=True, inline="always")
+def _chol(A: np.ndarray, n: int, rtol: float) -> bool:
+    """In-place Cholesky factorisation ``A = L L^T`` of the leading (n, n) block of ``A``.
+
+    Parameters
+    ----------
+    A : (>= n, >= n) float64, symmetric positive definite in its leading (n, n) block; on
+        return its lower triangle holds ``L`` (the strict upper triangle is not touched).
+    n : order of the block.
+    rtol : pivot threshold relative to the largest diagonal entry; ``0`` accepts any positive
+        pivot.
+
+    Returns
+    -------
+    bool
+        False (``A`` partly overwritten) if a pivot is not above ``rtol`` times the largest
+        diagonal entry (with ``rtol > 0``, also when no diagonal entry is positive), or is
+        not positive or NaN. The factor is kept for any number of :func:`_chol_solve` calls.
+    """
+    thr = 0.0
+    if rtol > 0.0:
+        dmax = 0.0
+        for j in range(n):
+            dmax = max(dmax, A[j, j])
+        if not dmax > 0.0:
+            return False
+        thr = rtol * dmax
     for j in range(n):
         s = A[j, j]
         for k in range(j):
             s -= A[j, k] * A[j, k]
-        if s <= 0.0:
+        if not s > thr:
             return False
-        A[j, j] = np.sqrt(s)
+        d = np.sqrt(s)
+        A[j, j] = d
         for i in range(j + 1, n):
             s = A[i, j]
             for k in range(j):
                 s -= A[i, k] * A[j, k]
-            A[i, j] = s / A[j, j]
+            A[i, j] = s / d
+    return True
+
+
+@njit(cache=True, inline="always")
+def _chol_solve(A: np.ndarray, n: int, b: np.ndarray, x: np.ndarray) -> None:
+    """Solve ``L L^T x = b`` (``b``, ``x`` (>= n,), may be the same array) with the factor
+    ``L`` left in ``A`` by :func:`_chol`."""
     for i in range(n):
         s = b[i]
         for k in range(i):
@@ -239,6 +270,16 @@ def _cholesky_solve(A: np.ndarray, b: np.ndarray, x: np.ndarray) -> bool:
         for k in range(i + 1, n):
             s -= A[k, i] * x[k]
         x[i] = s / A[i, i]
+
+
+@njit(cache=True)
+def _cholesky_solve(A: np.ndarray, b: np.ndarray, x: np.ndarray) -> bool:
+    """Solve ``A x = b`` in place for SPD ``A`` (n, n) (overwritten by its factor); False if
+    a pivot is not positive (see :func:`_chol`)."""
+    n = A.shape[0]
+    if not _chol(A, n, 0.0):
+        return False
+    _chol_solve(A, n, b, x)
     return True
 
 

@@ -21,7 +21,7 @@ import numpy as np
 from numba import njit, prange
 
 from .._views import borrow, view2d
-from ..kinematics._kernels import ik_into, pose_to_frame
+from ..kinematics._kernels import _chol, _chol_solve, ik_into, pose_to_frame
 
 FEASIBLE = 0
 INFEASIBLE = 1
@@ -39,46 +39,46 @@ METHOD_CLOSED_FORM = 1
 
 # --------------------------------------------------------------------------- linear algebra
 @njit(cache=True, inline="always")
-def _chol(A: np.ndarray, n: int) -> bool:
-    """In-place Cholesky ``A = L L^T`` (lower triangle) of the leading (n, n) block.
+def _projector_basis(P: np.ndarray, Nb: np.ndarray, d: int) -> bool:
+    """Orthonormal basis of the range of a rank-``d`` orthogonal projector, by Gram-Schmidt
+    with column pivoting.
 
-    Returns False if a pivot falls below ``RANK_TOL`` times the largest diagonal entry.
+    Parameters
+    ----------
+    P : (m, m) the projector (here ``I - W^T (W W^T)^{-1} W``, onto the null space of
+        ``W``); overwritten (each chosen direction is removed from every column).
+    Nb : (m, >= d) out: its first ``d`` columns receive the basis, column ``c`` being the
+        normalised largest remaining column of ``P`` after ``c`` steps.
+    d : rank of ``P`` (``m - n`` for the null space of a full-rank ``W`` (n, m)).
+
+    Returns
+    -------
+    bool
+        False if a step finds no column with squared norm ``>= 1e-20`` (rank below ``d``).
     """
-    dmax = 0.0
-    for j in range(n):
-        dmax = max(dmax, A[j, j])
-    if not dmax > 0.0:
-        return False
-    thr = RANK_TOL * dmax
-    for j in range(n):
-        s = A[j, j]
-        for k in range(j):
-            s -= A[j, k] * A[j, k]
-        if not s > thr:
+    m = P.shape[0]
+    for c in range(d):
+        best = -1
+        bn = 0.0
+        for j in range(m):
+            s = 0.0
+            for i in range(m):
+                s += P[i, j] * P[i, j]
+            if s > bn:
+                bn = s
+                best = j
+        if best < 0 or bn < 1e-20:
             return False
-        d = np.sqrt(s)
-        A[j, j] = d
-        for i in range(j + 1, n):
-            s = A[i, j]
-            for k in range(j):
-                s -= A[i, k] * A[j, k]
-            A[i, j] = s / d
+        nrm = np.sqrt(bn)
+        for i in range(m):
+            Nb[i, c] = P[i, best] / nrm
+        for j in range(m):  # remove the new direction from every column
+            s = 0.0
+            for i in range(m):
+                s += Nb[i, c] * P[i, j]
+            for i in range(m):
+                P[i, j] -= s * Nb[i, c]
     return True
-
-
-@njit(cache=True, inline="always")
-def _chol_solve(A: np.ndarray, n: int, b: np.ndarray, x: np.ndarray) -> None:
-    """Solve ``L L^T x = b`` with the factor left in ``A`` by :func:`_chol`."""
-    for i in range(n):
-        s = b[i]
-        for k in range(i):
-            s -= A[i, k] * x[k]
-        x[i] = s / A[i, i]
-    for i in range(n - 1, -1, -1):
-        s = x[i]
-        for k in range(i + 1, n):
-            s -= A[k, i] * x[k]
-        x[i] = s / A[i, i]
 
 
 @njit(cache=True, inline="always")
@@ -99,7 +99,7 @@ def _min_norm_step(W: np.ndarray, free: np.ndarray, fr: np.ndarray, tref: np.nda
                     s += W[a, i] * W[b, i]
             A[a, b] = s
             A[b, a] = s
-    if not _chol(A, n):
+    if not _chol(A, n, RANK_TOL):
         return False
     _chol_solve(A, n, rhs, y)
     for i in range(m):
@@ -354,28 +354,8 @@ def barycenter_into(W: np.ndarray, f: np.ndarray, t_min: np.ndarray, t_max: np.n
             for a in range(n):
                 s += W[a, i] * y[a]
             P[i, j] = (1.0 if i == j else 0.0) - s
-    # orthonormal basis (rank 2) by Gram-Schmidt with column pivoting
-    for c in range(2):
-        best = -1
-        bn = 0.0
-        for j in range(m):
-            s = 0.0
-            for i in range(m):
-                s += P[i, j] * P[i, j]
-            if s > bn:
-                bn = s
-                best = j
-        if best < 0 or bn < 1e-20:
-            return RANK_DEFICIENT
-        nrm = np.sqrt(bn)
-        for i in range(m):
-            Nb[i, c] = P[i, best] / nrm
-        for j in range(m):  # remove the new direction from every column
-            s = 0.0
-            for i in range(m):
-                s += Nb[i, c] * P[i, j]
-            for i in range(m):
-                P[i, j] -= s * Nb[i, c]
+    if not _projector_basis(P, Nb, 2):  # orthonormal basis (rank 2) of the null space
+        return RANK_DEFICIENT
     # half-planes a . lambda <= b
     scale = 0.0
     for i in range(m):
@@ -572,7 +552,7 @@ def _pinv_null(W: np.ndarray, A: np.ndarray, rhs: np.ndarray, y: np.ndarray, P: 
                 s += W[a, i] * W[b, i]
             A[a, b] = s
             A[b, a] = s
-    if not _chol(A, n):
+    if not _chol(A, n, RANK_TOL):
         return False
     for j in range(m):
         for a in range(n):
@@ -588,28 +568,7 @@ def _pinv_null(W: np.ndarray, A: np.ndarray, rhs: np.ndarray, y: np.ndarray, P: 
             for a in range(n):
                 s += W[a, i] * P[j, a]
             Pi[i, j] = (1.0 if i == j else 0.0) - s
-    for c in range(d):  # Gram-Schmidt with column pivoting on the projector
-        best = -1
-        bn = 0.0
-        for j in range(m):
-            s = 0.0
-            for i in range(m):
-                s += Pi[i, j] * Pi[i, j]
-            if s > bn:
-                bn = s
-                best = j
-        if best < 0 or bn < 1e-20:
-            return False
-        nrm = np.sqrt(bn)
-        for i in range(m):
-            Nb[i, c] = Pi[i, best] / nrm
-        for j in range(m):
-            s = 0.0
-            for i in range(m):
-                s += Nb[i, c] * Pi[i, j]
-            for i in range(m):
-                Pi[i, j] -= s * Nb[i, c]
-    return True
+    return _projector_basis(Pi, Nb, d)
 
 
 @njit(cache=True, inline="always")
