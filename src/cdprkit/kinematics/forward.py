@@ -17,6 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from ..errors import InputError, KinematicsError
 from ..model.robot import Robot
@@ -58,10 +59,26 @@ class FKResult:
     in_bounds: np.ndarray
 
 
+@njit(cache=True)
+def _in_bounds_kernel(Q: np.ndarray, lo: np.ndarray, hi: np.ndarray, out: np.ndarray) -> None:
+    """``out[k]`` = every component of ``Q[k]`` in ``[lo, hi]`` widened by 1e-9 (1 + span)."""
+    for k in range(Q.shape[0]):
+        ok = True
+        for a in range(Q.shape[1]):
+            slack = 1e-9 * (1.0 + abs(hi[a] - lo[a]))
+            if not (lo[a] - slack <= Q[k, a] <= hi[a] + slack):
+                ok = False
+                break
+        out[k] = ok
+
+
 def _in_bounds(robot: Robot, q: np.ndarray) -> np.ndarray:
     """(...) bool: every component of ``q`` (..., n) inside the bounds (1e-9 slack)."""
-    slack = 1e-9 * (1.0 + np.abs(robot.upper - robot.lower))
-    return np.all((q >= robot.lower - slack) & (q <= robot.upper + slack), axis=-1)
+    q = np.asarray(q, dtype=float)
+    Q = np.ascontiguousarray(q.reshape(-1, robot.n_dof))
+    out = np.empty(Q.shape[0], np.bool_)
+    _in_bounds_kernel(Q, robot.lower, robot.upper, out)
+    return out.reshape(q.shape[:-1])
 
 
 def _lengths(robot: Robot, lengths: object) -> np.ndarray:
