@@ -218,6 +218,20 @@ def torque_limits(robot, u_min, u_max) -> tuple[np.ndarray, np.ndarray]:
     return lo, hi
 
 
+def outer_loop_params(robot, cfg, inner: tuple[str, ...]) -> np.ndarray:
+    """``params`` of a controller on the shared outer loop (cascade, wave-based)::
+
+        [kp | kv (n each) | tlo | thi | inner gains | u_min | u_max (m each) | ff | fff]
+
+    with the per-cable gains named ``inner`` (fields of ``cfg``) in that order."""
+    n, m = robot.n_dof, robot.n_cables
+    tlo, thi = pretension_bounds(robot, cfg.pretension)
+    lo, hi = torque_limits(robot, cfg.u_min, cfg.u_max)
+    return np.concatenate([nonneg_gain(cfg.kp, n, "kp"), nonneg_gain(cfg.kv, n, "kv"), tlo, thi,
+                           *(nonneg_gain(getattr(cfg, k), m, k) for k in inner), lo, hi,
+                           [float(cfg.feedforward), float(cfg.force_feedforward)]])
+
+
 @register_controller
 class Cascade(Controller):
     """Seed 004 cascade control: pose PD -> force distribution -> force PI (motor torques)."""
@@ -227,15 +241,8 @@ class Cascade(Controller):
     step = staticmethod(cascade_step)
 
     def build_params(self) -> np.ndarray:
-        rb = self.robot
-        n, m = rb.n_dof, rb.n_cables
-        cfg = self.config
-        tlo, thi = pretension_bounds(rb, cfg.pretension)
-        lo, hi = torque_limits(rb, cfg.u_min, cfg.u_max)
+        n, m = self.robot.n_dof, self.robot.n_cables
         self.n_state = m
         self.workspace_size = m + outer_ws_size(n, m)
         self.aux_names = ("icf_status", "error_norm", "desired_tension_min")
-        return np.concatenate([nonneg_gain(cfg.kp, n, "kp"), nonneg_gain(cfg.kv, n, "kv"),
-                               tlo, thi, nonneg_gain(cfg.kp_force, m, "kp_force"),
-                               nonneg_gain(cfg.ki_force, m, "ki_force"), lo, hi,
-                               [float(cfg.feedforward), float(cfg.force_feedforward)]])
+        return outer_loop_params(self.robot, self.config, ("kp_force", "ki_force"))

@@ -51,8 +51,7 @@ from .base import (
     rob_m,
     rob_n,
 )
-from .cascade import outer_pd_tensions, outer_ws_size, pretension_bounds, torque_limits
-from .computed_torque import nonneg_gain
+from .cascade import outer_loop_params, outer_pd_tensions, outer_ws_size
 
 
 class WaveConfig(ControllerConfig):
@@ -135,16 +134,9 @@ class WaveBased(Controller):
     step = staticmethod(wave_step)
 
     def build_params(self) -> np.ndarray:
-        rb = self.robot
-        n, m = rb.n_dof, rb.n_cables
-        cfg = self.config
-        tlo, thi = pretension_bounds(rb, cfg.pretension)
-        lo, hi = torque_limits(rb, cfg.u_min, cfg.u_max)
+        n, m = self.robot.n_dof, self.robot.n_cables
         self.n_state = m + 1
         self.workspace_size = 2 * m + ref_cables_ws_size(n, m) + outer_ws_size(n, m)
         self.aux_names = ("icf_status", "error_norm", "length_shift_max")
-        return np.concatenate([nonneg_gain(cfg.kp, n, "kp"), nonneg_gain(cfg.kv, n, "kv"),
-                               tlo, thi, nonneg_gain(cfg.kp_length, m, "kp_length"),
-                               nonneg_gain(cfg.kv_length, m, "kv_length"),
-                               nonneg_gain(cfg.admittance, m, "admittance"), lo, hi,
-                               [float(cfg.feedforward), float(cfg.force_feedforward)]])
+        return outer_loop_params(self.robot, self.config,
+                                 ("kp_length", "kv_length", "admittance"))

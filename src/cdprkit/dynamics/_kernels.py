@@ -442,6 +442,62 @@ def plant_setup(rob: np.ndarray, pc: np.ndarray, ws: np.ndarray) -> None:
         k[6, i] = rd / rob[c + 3 * m + i] if kind == CMD_TENSION else 1.0
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _point_cable(k: np.ndarray, i: int, q0: float, q1: float, q2: float, v0: float,
+                 v1: float, v2: float, vv: float):
+    """Cable ``i`` of the point-mass path at position ``q`` and velocity ``v`` (``vv = |v|^2``):
+    its length ``L``, ``1 / L``, unit vector ``u`` (platform to exit), ``u . v`` and
+    ``(|v|^2 - (u . v)^2) / L``."""
+    c0 = k[0, i] - q0
+    c1 = k[1, i] - q1
+    c2 = k[2, i] - q2
+    Li = np.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
+    r = 1.0 / Li
+    e0 = c0 * r
+    e1 = c1 * r
+    e2 = c2 * r
+    uv = e0 * v0 + e1 * v1 + e2 * v2
+    return Li, e0, e1, e2, uv, (vv - uv * uv) * r
+
+
+@njit(cache=True, inline="always")
+def _add_outer3(a00: float, a01: float, a02: float, a11: float, a12: float, a22: float,
+                dj: float, e0: float, e1: float, e2: float):
+    """The symmetric 3 x 3 ``A`` (upper triangle) plus ``dj e e^T``."""
+    return (a00 + dj * e0 * e0, a01 + dj * e0 * e1, a02 + dj * e0 * e2,
+            a11 + dj * e1 * e1, a12 + dj * e1 * e2, a22 + dj * e2 * e2)
+
+
+@njit(cache=True, inline="always")
+def _solve_sym2(a00: float, a01: float, a11: float, b0: float, b1: float):
+    """``A^-1 b`` for the symmetric 2 x 2 ``A`` by the adjugate; NaN unless ``A`` is
+    positive definite."""
+    det = a00 * a11 - a01 * a01
+    if a00 > 0.0 and det > 0.0:
+        idet = 1.0 / det
+        return (a11 * b0 - a01 * b1) * idet, (a00 * b1 - a01 * b0) * idet
+    return np.nan, np.nan
+
+
+@njit(cache=True, inline="always")
+def _solve_sym3(a00: float, a01: float, a02: float, a11: float, a12: float, a22: float,
+                b0: float, b1: float, b2: float):
+    """``A^-1 b`` for the symmetric 3 x 3 ``A`` by the adjugate; NaN unless ``A`` is
+    positive definite (Sylvester's criterion)."""
+    c00 = a11 * a22 - a12 * a12
+    c01 = a02 * a12 - a01 * a22
+    c02 = a01 * a12 - a02 * a11
+    c11 = a00 * a22 - a02 * a02
+    c12 = a01 * a02 - a00 * a12
+    c22 = a00 * a11 - a01 * a01
+    det = a00 * c00 + a01 * c01 + a02 * c02
+    if a00 > 0.0 and c22 > 0.0 and det > 0.0:
+        idet = 1.0 / det
+        return ((c00 * b0 + c01 * b1 + c02 * b2) * idet, (c01 * b0 + c11 * b1 + c12 * b2) * idet,
+                (c02 * b0 + c12 * b1 + c22 * b2) * idet)
+    return np.nan, np.nan, np.nan
+
+
 @njit(cache=True, error_model="numpy")
 def _point_stage(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
                  xdot: np.ndarray, ws: np.ndarray) -> None:
@@ -482,14 +538,7 @@ def _point_stage(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarr
             a00 += dj * e0 * e0
             a01 += dj * e0 * e1
             a11 += dj * e1 * e1
-        det = a00 * a11 - a01 * a01
-        if a00 > 0.0 and det > 0.0:
-            idet = 1.0 / det
-            xdot[2] = (a11 * b0 - a01 * b1) * idet
-            xdot[3] = (a00 * b1 - a01 * b0) * idet
-        else:
-            xdot[2] = np.nan
-            xdot[3] = np.nan
+        xdot[2], xdot[3] = _solve_sym2(a00, a01, a11, b0, b1)
         xdot[0] = v0
         xdot[1] = v1
         return
@@ -508,42 +557,14 @@ def _point_stage(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarr
     b1 = wext[1] + mass * rob[17]
     b2 = wext[2] + mass * rob[18]
     for i in range(m):
-        c0 = k[0, i] - q0
-        c1 = k[1, i] - q1
-        c2 = k[2, i] - q2
-        r = 1.0 / np.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
-        e0 = c0 * r
-        e1 = c1 * r
-        e2 = c2 * r
-        uv = e0 * v0 + e1 * v1 + e2 * v2
-        lv = (vv - uv * uv) * r
+        _, e0, e1, e2, uv, lv = _point_cable(k, i, q0, q1, q2, v0, v1, v2, vv)
         dj = k[3, i]
         f = k[5, i] * cmd[i] + (dj * lv - k[4, i] * uv)
         b0 += e0 * f
         b1 += e1 * f
         b2 += e2 * f
-        a00 += dj * e0 * e0
-        a01 += dj * e0 * e1
-        a11 += dj * e1 * e1
-        a02 += dj * e0 * e2
-        a12 += dj * e1 * e2
-        a22 += dj * e2 * e2
-    c00 = a11 * a22 - a12 * a12
-    c01 = a02 * a12 - a01 * a22
-    c02 = a01 * a12 - a02 * a11
-    c11 = a00 * a22 - a02 * a02
-    c12 = a01 * a02 - a00 * a12
-    c22 = a00 * a11 - a01 * a01
-    det = a00 * c00 + a01 * c01 + a02 * c02
-    if a00 > 0.0 and c22 > 0.0 and det > 0.0:
-        idet = 1.0 / det
-        xdot[3] = (c00 * b0 + c01 * b1 + c02 * b2) * idet
-        xdot[4] = (c01 * b0 + c11 * b1 + c12 * b2) * idet
-        xdot[5] = (c02 * b0 + c12 * b1 + c22 * b2) * idet
-    else:
-        xdot[3] = np.nan
-        xdot[4] = np.nan
-        xdot[5] = np.nan
+        a00, a01, a02, a11, a12, a22 = _add_outer3(a00, a01, a02, a11, a12, a22, dj, e0, e1, e2)
+    xdot[3], xdot[4], xdot[5] = _solve_sym3(a00, a01, a02, a11, a12, a22, b0, b1, b2)
     xdot[0] = v0
     xdot[1] = v1
     xdot[2] = v2
@@ -618,16 +639,7 @@ def _rhs_point(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray
         b1 = c1_
         b2 = c2_
         for i in range(m):
-            c0 = k[0, i] - q0
-            c1 = k[1, i] - q1
-            c2 = k[2, i] - q2
-            Li = np.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
-            r = 1.0 / Li
-            e0 = c0 * r
-            e1 = c1 * r
-            e2 = c2 * r
-            uv = e0 * v0 + e1 * v1 + e2 * v2
-            lv = (vv - uv * uv) * r
+            Li, e0, e1, e2, uv, lv = _point_cable(k, i, q0, q1, q2, v0, v1, v2, vv)
             L[i] = Li
             ld[i] = -uv
             lvp[i] = lv
@@ -645,12 +657,8 @@ def _rhs_point(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray
                     c1_ += e1 * g
                     c2_ += e2 * g
                 f += g
-                a00 += dj * e0 * e0
-                a01 += dj * e0 * e1
-                a11 += dj * e1 * e1
-                a02 += dj * e0 * e2
-                a12 += dj * e1 * e2
-                a22 += dj * e2 * e2
+                a00, a01, a02, a11, a12, a22 = _add_outer3(a00, a01, a02, a11, a12, a22,
+                                                           dj, e0, e1, e2)
             else:
                 if signals:
                     slack[i] = 1.0 if f <= 0.0 else 0.0
@@ -672,29 +680,10 @@ def _rhs_point(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray
         acc1 = b1 / mass
         acc2 = b2 / mass
     elif three:
-        c00 = a11 * a22 - a12 * a12
-        c01 = a02 * a12 - a01 * a22
-        c02 = a01 * a12 - a02 * a11
-        c11 = a00 * a22 - a02 * a02
-        c12 = a01 * a02 - a00 * a12
-        c22 = a00 * a11 - a01 * a01
-        det = a00 * c00 + a01 * c01 + a02 * c02
-        if a00 > 0.0 and c22 > 0.0 and det > 0.0:
-            idet = 1.0 / det
-            acc0 = (c00 * b0 + c01 * b1 + c02 * b2) * idet
-            acc1 = (c01 * b0 + c11 * b1 + c12 * b2) * idet
-            acc2 = (c02 * b0 + c12 * b1 + c22 * b2) * idet
-        else:
-            acc0 = acc1 = acc2 = np.nan
+        acc0, acc1, acc2 = _solve_sym3(a00, a01, a02, a11, a12, a22, b0, b1, b2)
     else:
-        det = a00 * a11 - a01 * a01
+        acc0, acc1 = _solve_sym2(a00, a01, a11, b0, b1)
         acc2 = 0.0
-        if a00 > 0.0 and det > 0.0:
-            idet = 1.0 / det
-            acc0 = (a11 * b0 - a01 * b1) * idet
-            acc1 = (a00 * b1 - a01 * b0) * idet
-        else:
-            acc0 = acc1 = np.nan
     if winch and signals:
         for i in range(m):
             f = k[5, i] * cmd[i]

@@ -225,6 +225,8 @@ def largest_stable_step_winch(robot: Robot, pose: np.ndarray, integrator: str = 
 
 
 def _refuse_step(plant: PlantConfig, dt: float, nsub: int, hmax: float, what: str) -> None:
+    """Warn about (or, with ``stable_step: error``, refuse) a substep ``dt / nsub`` above
+    the largest stable step ``hmax`` of the ``what`` (for the caller of :func:`check_step`)."""
     h = dt / nsub
     if h > hmax and plant.stable_step != "off":
         msg = (f"integration step {h:.3g} s is too large for the {what}: the largest "
@@ -266,14 +268,7 @@ def check_step(robot: Robot, pose: np.ndarray, plant: PlantConfig, dt: float, *,
     nsub = int(plant.substeps)
     if nsub < 1:
         raise InputError("plant.substeps must be >= 1 or 'auto'")
-    h = dt / nsub
-    if h > hmax and plant.stable_step != "off":
-        msg = (f"integration step {h:.3g} s is too large for the cable stiffness: the largest "
-               f"stable {plant.integrator} step is {hmax:.3g} s; use plant.substeps >= "
-               f"{math.ceil(dt / hmax)} (or 'auto') or a higher control rate")
-        if plant.stable_step == "error":
-            raise SimulationError(msg)
-        warnings.warn(msg, RuntimeWarning, stacklevel=3)
+    _refuse_step(plant, dt, nsub, hmax, "cable stiffness")
     return nsub
 
 

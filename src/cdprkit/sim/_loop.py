@@ -306,6 +306,15 @@ run_steps = njit(cache=True)(_run_steps)
 run_steps_specialised = njit(_run_steps)
 
 
+@njit(cache=True, inline="always")
+def _variant_scratch(D: int, S: int, n_meas: int, n_out: int, cws_size: int, pws_size: int):
+    """Scratch of one batch variant: previous command, controller output, true and delayed
+    measurement, the delay buffer of ``D`` periods, controller, plant and integrator
+    workspaces."""
+    return (np.zeros(n_out), np.zeros(n_out), np.zeros(n_meas), np.zeros(n_meas),
+            np.zeros((D + 1, n_meas)), np.zeros(cws_size), np.zeros(pws_size), np.zeros(5 * S))
+
+
 @njit(cache=True, parallel=True)
 def run_batch(step, K: int, dt: float, nsub: int, method: int, rec_every: int, X, CS, P,
               ROBP, ROBC, pc, SC, refs, WEXT, RNG, bounds, n_meas: int, n_out: int,
@@ -315,15 +324,8 @@ def run_batch(step, K: int, dt: float, nsub: int, method: int, rec_every: int, X
     N = X.shape[0]
     S = X.shape[1]
     for j in prange(N):
-        D = int(SC[j, 9])
-        cmd_prev = np.zeros(n_out)
-        out = np.zeros(n_out)
-        mt = np.zeros(n_meas)
-        meas = np.zeros(n_meas)
-        mbuf = np.zeros((D + 1, n_meas))
-        cws = np.zeros(cws_size)
-        pws = np.zeros(pws_size)
-        iws = np.zeros(5 * S)
+        cmd_prev, out, mt, meas, mbuf, cws, pws, iws = _variant_scratch(
+            int(SC[j, 9]), S, n_meas, n_out, cws_size, pws_size)
         rng = RNG[j:j + 1]
         run_steps(step, 0, K, dt, nsub, method, rec_every, X[j], CS[j], P[j], ROBP[j],
                   ROBC[j], pc, SC[j], refs, WEXT[j], cmd_prev, out, mt, meas, mbuf, rng, cws,
@@ -338,15 +340,8 @@ def run_batch_specialised(step, K: int, dt: float, nsub: int, method: int, rec_e
     N = X.shape[0]
     S = X.shape[1]
     for j in prange(N):
-        D = int(SC[j, 9])
-        cmd_prev = np.zeros(n_out)
-        out = np.zeros(n_out)
-        mt = np.zeros(n_meas)
-        meas = np.zeros(n_meas)
-        mbuf = np.zeros((D + 1, n_meas))
-        cws = np.zeros(cws_size)
-        pws = np.zeros(pws_size)
-        iws = np.zeros(5 * S)
+        cmd_prev, out, mt, meas, mbuf, cws, pws, iws = _variant_scratch(
+            int(SC[j, 9]), S, n_meas, n_out, cws_size, pws_size)
         rng = RNG[j:j + 1]
         run_steps_specialised(step, 0, K, dt, nsub, method, rec_every, X[j], CS[j], P[j],
                               ROBP[j], ROBC[j], pc, SC[j], refs, WEXT[j], cmd_prev, out, mt,
