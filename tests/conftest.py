@@ -125,3 +125,27 @@ def random_poses(robot: Robot, n: int, seed: int = 0, shrink: float = 0.8) -> np
     lo, hi = np.asarray(robot.lower), np.asarray(robot.upper)
     mid, half = 0.5 * (lo + hi), 0.5 * (hi - lo) * shrink
     return mid + half * rng.uniform(-1.0, 1.0, size=(n, robot.n_dof))
+
+
+# ------------------------------------------------------------------ CLI helpers
+def run_json(capsys, *args: str) -> dict:
+    """Run ``cdpr ARGS --json``; assert exit 0 and return the one JSON object it printed."""
+    import json
+
+    from cdprkit.cli import main
+
+    code = main([*args, "--json"])
+    out = capsys.readouterr().out
+    assert code == 0, out
+    return json.loads(out)
+
+
+def run_error(capsys, *args: str) -> str:
+    """Run ``cdpr ARGS`` expecting a user error: exit 2, no traceback; returns the message."""
+    from cdprkit.cli import main
+
+    code = main(list(args))
+    captured = capsys.readouterr()
+    assert code == 2, captured
+    assert "Traceback" not in captured.err + captured.out
+    return " ".join((captured.err + captured.out).split())

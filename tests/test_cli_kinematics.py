@@ -12,21 +12,7 @@ import pytest
 from cdprkit.cli import main
 from cdprkit.kinematics import cable_lengths, ik
 from cdprkit.model import library_names, load_robot
-
-
-def run_json(capsys, *args: str) -> dict:
-    code = main([*args, "--json"])
-    out = capsys.readouterr().out
-    assert code == 0, out
-    return json.loads(out)
-
-
-def run_error(capsys, *args: str) -> str:
-    code = main(list(args))
-    captured = capsys.readouterr()
-    assert code != 0
-    assert "Traceback" not in captured.err + captured.out
-    return " ".join((captured.err + captured.out).split())
+from conftest import run_error, run_json
 
 
 def test_robots_lists_the_library(capsys):

@@ -2,31 +2,15 @@
 
 from __future__ import annotations
 
-import json
-
 import numpy as np
 import pytest
 
 from cdprkit.cli import main
 from cdprkit.kinematics import structure_matrix
 from cdprkit.model import library_names, load_robot
+from conftest import run_error, run_json
 
 LIB = library_names()
-
-
-def run_json(capsys, *args: str) -> dict:
-    code = main([*args, "--json"])
-    out = capsys.readouterr().out
-    assert code == 0, out
-    return json.loads(out)
-
-
-def run_error(capsys, *args: str) -> str:
-    code = main(list(args))
-    captured = capsys.readouterr()
-    assert code == 2, captured
-    assert "Traceback" not in captured.err + captured.out
-    return " ".join((captured.err + captured.out).split())
 
 
 def test_tensions_json_keys_and_equilibrium(capsys) -> None:
