@@ -80,3 +80,42 @@ def test_energy_conserved_undamped_elastic(make_robot):
     y = step_fixed(x, 1e-5, 50000, "rk4", np.zeros(4), np.zeros(2), rob, pc)
     assert abs(energy(y) - E0) / E0 < 1e-6
     assert not np.allclose(y[:2], x[:2])
+
+
+def _rhs(x, cmd, wext, rob, pc, ws):
+    xdot = np.zeros_like(x)
+    K.rhs_into(x, cmd, wext, rob, pc, xdot, ws)
+    return xdot
+
+
+def test_fused_point_rk4_equals_staged_rk4_and_general_path(robots):
+    """The point-mass ``rigid_winch`` path integrates RK4 fused in registers: it must give
+    the numbers of the classical staged RK4 over the right-hand side (bit for bit, same
+    operations in the same order), and that right-hand side must match the general
+    rigid-body path (last bits)."""
+    cases = [(load_robot("planar4"), [0.04, -0.03], [0.2, -0.1]),
+             (robots["spatial_point"], [0.05, -0.04, 1.02], [0.1, 0.05, -0.2])]
+    for r, q, v in cases:
+        n, m = r.n_dof, r.n_cables
+        rob = pack_robot(r)
+        pc = plant_vector("rigid_winch", 0)  # tension commands
+        cmd = np.linspace(20.0, 45.0, m)
+        wext = np.arange(1.0, n + 1.0)
+        x0 = np.concatenate([q, v])
+        h = 1e-3
+        ws = np.zeros(K.plant_ws_size(n, m))
+        k1 = _rhs(x0, cmd, wext, rob, pc, ws)
+        k2 = _rhs(x0 + 0.5 * h * k1, cmd, wext, rob, pc, ws)
+        k3 = _rhs(x0 + 0.5 * h * k2, cmd, wext, rob, pc, ws)
+        k4 = _rhs(x0 + h * k3, cmd, wext, rob, pc, ws)
+        staged = x0 + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        fused = x0.copy()
+        iws = np.zeros(K.integrator_ws_size(2 * n))
+        K.integrate(fused, h, 1, 0, cmd, wext, rob, pc, ws, iws, False)
+        assert ws[K._point_base(n, m)] == 1.0  # the point path was taken
+        np.testing.assert_array_equal(fused, staged)
+        # the general path on the same state (plant_setup has filled ws; force path 0)
+        ws[K._point_base(n, m)] = 0.0
+        gen = np.zeros(2 * n)
+        K._rhs_general(x0, cmd, wext, rob, pc, gen, ws, False)
+        np.testing.assert_allclose(gen, k1, rtol=1e-12, atol=1e-12)

@@ -498,54 +498,41 @@ def _solve_sym3(a00: float, a01: float, a02: float, a11: float, a12: float, a22:
     return np.nan, np.nan, np.nan
 
 
-@njit(cache=True, error_model="numpy")
-def _point_stage(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
-                 xdot: np.ndarray, ws: np.ndarray) -> None:
-    """:func:`_rhs_point` of a ``rigid_winch`` plant without the cable signals and without
-    keeping anything for a reuse (the intermediate integrator stages): the same numbers in
-    one lean pass over the cables."""
-    x, cmd, wext, rob, xdot, ws = borrow(x), borrow(cmd), borrow(wext), borrow(rob), \
-        borrow(xdot), borrow(ws)
-    n = int(rob[1])
-    m = int(rob[2])
-    o = _point_base(n, m)
-    k = view2d(ws[o + POINT_HEAD:o + POINT_HEAD + POINT_FIELDS * m], POINT_FIELDS, m)
-    mass = rob[3]
-    q0 = x[0]
-    q1 = x[1]
-    if n == 2:
-        v0 = x[2]
-        v1 = x[3]
-        vv = v0 * v0 + v1 * v1
-        a00 = mass
-        a11 = mass
-        a01 = 0.0
-        b0 = wext[0] + mass * rob[16]
-        b1 = wext[1] + mass * rob[17]
-        for i in range(m):
-            c0 = k[0, i] - q0
-            c1 = k[1, i] - q1
-            c2 = k[2, i] - 0.0
-            r = 1.0 / np.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
-            e0 = c0 * r
-            e1 = c1 * r
-            uv = e0 * v0 + e1 * v1
-            lv = (vv - uv * uv) * r
-            dj = k[3, i]
-            f = k[5, i] * cmd[i] + (dj * lv - k[4, i] * uv)
-            b0 += e0 * f
-            b1 += e1 * f
-            a00 += dj * e0 * e0
-            a01 += dj * e0 * e1
-            a11 += dj * e1 * e1
-        xdot[2], xdot[3] = _solve_sym2(a00, a01, a11, b0, b1)
-        xdot[0] = v0
-        xdot[1] = v1
-        return
-    q2 = x[2]
-    v0 = x[3]
-    v1 = x[4]
-    v2 = x[5]
+@njit(cache=True, inline="always", error_model="numpy")
+def _point_accel2(k: np.ndarray, m: int, mass: float, b0: float, b1: float, cmd: np.ndarray,
+                  q0: float, q1: float, v0: float, v1: float):
+    """Acceleration of the planar point mass at ``(q, v)`` on the ``rigid_winch`` point path
+    (the equations of :func:`_rhs_point`, without the cable signals): ``k`` the run constants
+    of :func:`plant_setup` (POINT_FIELDS, m), ``(b0, b1) = w_ext + m g``. Scalars in and
+    out, so that the fused :func:`_rk4_point` keeps the whole step in registers."""
+    vv = v0 * v0 + v1 * v1
+    a00 = mass
+    a11 = mass
+    a01 = 0.0
+    for i in range(m):
+        c0 = k[0, i] - q0
+        c1 = k[1, i] - q1
+        c2 = k[2, i] - 0.0
+        r = 1.0 / np.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
+        e0 = c0 * r
+        e1 = c1 * r
+        uv = e0 * v0 + e1 * v1
+        lv = (vv - uv * uv) * r
+        dj = k[3, i]
+        f = k[5, i] * cmd[i] + (dj * lv - k[4, i] * uv)
+        b0 += e0 * f
+        b1 += e1 * f
+        a00 += dj * e0 * e0
+        a01 += dj * e0 * e1
+        a11 += dj * e1 * e1
+    return _solve_sym2(a00, a01, a11, b0, b1)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _point_accel3(k: np.ndarray, m: int, mass: float, b0: float, b1: float, b2: float,
+                  cmd: np.ndarray, q0: float, q1: float, q2: float, v0: float, v1: float,
+                  v2: float):
+    """:func:`_point_accel2` of the spatial point mass (3 x 3 solve)."""
     vv = v0 * v0 + v1 * v1 + v2 * v2
     a00 = mass
     a11 = mass
@@ -553,9 +540,6 @@ def _point_stage(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarr
     a01 = 0.0
     a02 = 0.0
     a12 = 0.0
-    b0 = wext[0] + mass * rob[16]
-    b1 = wext[1] + mass * rob[17]
-    b2 = wext[2] + mass * rob[18]
     for i in range(m):
         _, e0, e1, e2, uv, lv = _point_cable(k, i, q0, q1, q2, v0, v1, v2, vv)
         dj = k[3, i]
@@ -564,14 +548,103 @@ def _point_stage(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarr
         b1 += e1 * f
         b2 += e2 * f
         a00, a01, a02, a11, a12, a22 = _add_outer3(a00, a01, a02, a11, a12, a22, dj, e0, e1, e2)
-    xdot[3], xdot[4], xdot[5] = _solve_sym3(a00, a01, a02, a11, a12, a22, b0, b1, b2)
-    xdot[0] = v0
-    xdot[1] = v1
-    xdot[2] = v2
+    return _solve_sym3(a00, a01, a02, a11, a12, a22, b0, b1, b2)
 
 
-# inlined build for the integrator stages (one copy, in :func:`integrate_prepared`)
-_point_stage_inline = njit(inline="always", error_model="numpy")(_point_stage.py_func)
+@njit(cache=True, inline="always")
+def _point_consts(rob: np.ndarray, ws: np.ndarray):
+    """Run constants of the point path: ``k`` (POINT_FIELDS, m) from :func:`plant_setup`."""
+    n = int(rob[1])
+    m = int(rob[2])
+    o = _point_base(n, m)
+    return view2d(ws[o + POINT_HEAD:o + POINT_HEAD + POINT_FIELDS * m], POINT_FIELDS, m)
+
+
+@njit(cache=True, error_model="numpy")
+def _point_stage(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
+                 xdot: np.ndarray, ws: np.ndarray) -> None:
+    """:func:`_rhs_point` of a ``rigid_winch`` plant without the cable signals and without
+    keeping anything for a reuse: the same numbers in one lean pass over the cables."""
+    x, cmd, wext, rob, xdot, ws = borrow(x), borrow(cmd), borrow(wext), borrow(rob), \
+        borrow(xdot), borrow(ws)
+    n = int(rob[1])
+    m = int(rob[2])
+    k = _point_consts(rob, ws)
+    mass = rob[3]
+    if n == 2:
+        xdot[2], xdot[3] = _point_accel2(k, m, mass, wext[0] + mass * rob[16],
+                                         wext[1] + mass * rob[17], cmd, x[0], x[1], x[2], x[3])
+        xdot[0] = x[2]
+        xdot[1] = x[3]
+        return
+    xdot[3], xdot[4], xdot[5] = _point_accel3(k, m, mass, wext[0] + mass * rob[16],
+                                              wext[1] + mass * rob[17],
+                                              wext[2] + mass * rob[18], cmd, x[0], x[1], x[2],
+                                              x[3], x[4], x[5])
+    xdot[0] = x[3]
+    xdot[1] = x[4]
+    xdot[2] = x[5]
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _rk4_point(x: np.ndarray, h: float, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
+               ws: np.ndarray, iws: np.ndarray, k1_ready: bool) -> None:
+    """:func:`rk4_step` on the point-mass ``rigid_winch`` path, fused: the four stages of
+    classical RK4 (``k2 = f(x + h/2 k1)``, ``k3 = f(x + h/2 k2)``, ``k4 = f(x + h k3)``,
+    ``x += h/6 (k1 + 2 k2 + 2 k3 + k4)``) with the stage states and slopes in local
+    scalars instead of the scratch ``iws`` (about half the time of the staged version: no
+    stores and reloads on the dependency chain between stages). Same operations in the same
+    order, so the same numbers as the staged RK4. With ``k1_ready`` the slope ``k1 = f(x)``
+    is read from ``iws[:S]``.
+    """
+    n = int(rob[1])
+    m = int(rob[2])
+    k = _point_consts(rob, ws)
+    mass = rob[3]
+    b0 = wext[0] + mass * rob[16]
+    b1 = wext[1] + mass * rob[17]
+    hh = 0.5 * h
+    if n == 2:
+        q0, q1, v0, v1 = x[0], x[1], x[2], x[3]
+        if k1_ready:
+            a0, a1 = iws[2], iws[3]
+        else:
+            a0, a1 = _point_accel2(k, m, mass, b0, b1, cmd, q0, q1, v0, v1)
+        p0, p1 = q0 + hh * v0, q1 + hh * v1
+        w0, w1 = v0 + hh * a0, v1 + hh * a1
+        c0, c1 = _point_accel2(k, m, mass, b0, b1, cmd, p0, p1, w0, w1)
+        p0, p1 = q0 + hh * w0, q1 + hh * w1
+        u0, u1 = v0 + hh * c0, v1 + hh * c1
+        d0, d1 = _point_accel2(k, m, mass, b0, b1, cmd, p0, p1, u0, u1)
+        p0, p1 = q0 + h * u0, q1 + h * u1
+        z0, z1 = v0 + h * d0, v1 + h * d1
+        e0, e1 = _point_accel2(k, m, mass, b0, b1, cmd, p0, p1, z0, z1)
+        x[0] = q0 + h / 6.0 * (v0 + 2.0 * w0 + 2.0 * u0 + z0)
+        x[1] = q1 + h / 6.0 * (v1 + 2.0 * w1 + 2.0 * u1 + z1)
+        x[2] = v0 + h / 6.0 * (a0 + 2.0 * c0 + 2.0 * d0 + e0)
+        x[3] = v1 + h / 6.0 * (a1 + 2.0 * c1 + 2.0 * d1 + e1)
+        return
+    b2 = wext[2] + mass * rob[18]
+    q0, q1, q2, v0, v1, v2 = x[0], x[1], x[2], x[3], x[4], x[5]
+    if k1_ready:
+        a0, a1, a2 = iws[3], iws[4], iws[5]
+    else:
+        a0, a1, a2 = _point_accel3(k, m, mass, b0, b1, b2, cmd, q0, q1, q2, v0, v1, v2)
+    w0, w1, w2 = v0 + hh * a0, v1 + hh * a1, v2 + hh * a2
+    c0, c1, c2 = _point_accel3(k, m, mass, b0, b1, b2, cmd, q0 + hh * v0, q1 + hh * v1,
+                               q2 + hh * v2, w0, w1, w2)
+    u0, u1, u2 = v0 + hh * c0, v1 + hh * c1, v2 + hh * c2
+    d0, d1, d2 = _point_accel3(k, m, mass, b0, b1, b2, cmd, q0 + hh * w0, q1 + hh * w1,
+                               q2 + hh * w2, u0, u1, u2)
+    z0, z1, z2 = v0 + h * d0, v1 + h * d1, v2 + h * d2
+    e0, e1, e2 = _point_accel3(k, m, mass, b0, b1, b2, cmd, q0 + h * u0, q1 + h * u1,
+                               q2 + h * u2, z0, z1, z2)
+    x[0] = q0 + h / 6.0 * (v0 + 2.0 * w0 + 2.0 * u0 + z0)
+    x[1] = q1 + h / 6.0 * (v1 + 2.0 * w1 + 2.0 * u1 + z1)
+    x[2] = q2 + h / 6.0 * (v2 + 2.0 * w2 + 2.0 * u2 + z2)
+    x[3] = v0 + h / 6.0 * (a0 + 2.0 * c0 + 2.0 * d0 + e0)
+    x[4] = v1 + h / 6.0 * (a1 + 2.0 * c1 + 2.0 * d1 + e1)
+    x[5] = v2 + h / 6.0 * (a2 + 2.0 * c2 + 2.0 * d2 + e2)
 
 
 @njit(cache=True, error_model="numpy")
@@ -920,11 +993,11 @@ def rk4_step(x: np.ndarray, h: float, cmd: np.ndarray, wext: np.ndarray, rob: np
     ``iws`` (5 S,) holds ``k1 | k2 | k3 | k4 | x_tmp``; with ``k1_ready`` the caller already
     evaluated ``k1 = f(x)`` into ``iws[:S]`` (the loop records the signals of that call).
     """
+    if ws[_point_base(int(rob[1]), int(rob[2]))] == 1.0 and int(pc[0]) == RIGID_WINCH:
+        _rk4_point(x, h, cmd, wext, rob, ws, iws, k1_ready)  # the fused point-mass path
+        return
     S = x.shape[0]
     xt = iws[4 * S:5 * S]
-    # the point-mass rigid-winch path (plant_setup) takes its lean stage kernel
-    stage_point = (ws[_point_base(int(rob[1]), int(rob[2]))] == 1.0
-                   and int(pc[0]) == RIGID_WINCH)
     for stage in range(4):
         k = iws[stage * S:(stage + 1) * S]
         if stage == 0:
@@ -937,10 +1010,7 @@ def rk4_step(x: np.ndarray, h: float, cmd: np.ndarray, wext: np.ndarray, rob: np
             kp = iws[(stage - 1) * S:stage * S]
             for j in range(S):
                 xt[j] = x[j] + c * kp[j]
-        if stage_point:
-            _point_stage_inline(xt, cmd, wext, rob, k, ws)
-        else:
-            _rhs(xt, cmd, wext, rob, pc, k, ws, False, False)
+        _rhs(xt, cmd, wext, rob, pc, k, ws, False, False)
     for j in range(S):
         x[j] += h / 6.0 * (iws[j] + 2.0 * iws[S + j] + 2.0 * iws[2 * S + j] + iws[3 * S + j])
 
@@ -987,7 +1057,7 @@ def integrate(x: np.ndarray, h: float, nsub: int, method: int, cmd: np.ndarray,
     integrate_prepared(x, h, nsub, method, cmd, wext, rob, pc, ws, iws, k1_ready)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def integrate_prepared(x: np.ndarray, h: float, nsub: int, method: int, cmd: np.ndarray,
                        wext: np.ndarray, rob: np.ndarray, pc: np.ndarray, ws: np.ndarray,
                        iws: np.ndarray, k1_ready: bool) -> None:

@@ -6,7 +6,7 @@ integrates the plant over ``[t_k, t_k + dt)`` under the held command). :func:`ru
 is the compiled loop; the Python loop in :mod:`cdprkit.sim.loop` calls the same two
 functions around a Python ``step``, so both give the same numbers.
 
-Record row (``1 + 3n + 9m + A`` columns): ``t | ref pose (n) | pose (n) | twist (n) |
+Record row (``1 + 3n + 8m + A`` columns): ``t | ref pose (n) | pose (n) | twist (n) |
 lengths | speeds | tensions | torques | motor angles | motor speeds | slack | command (m
 each) | aux (A)``.
 
@@ -53,10 +53,6 @@ _F = types.float64
 #: one compiled (and disk-cached) loop serves every controller; no per-controller compile.
 STEP_SIG = types.void(_F, _F, _A1, _A1, _A1, _A1, _A1, _A1, _A1)
 STEP_TYPE = types.FunctionType(STEP_SIG)
-
-
-def record_cols(n: int, m: int, n_aux: int) -> int:
-    return 1 + 3 * n + 9 * m + n_aux
 
 
 @njit(cache=True, inline="always")
@@ -114,14 +110,31 @@ def _true_signals(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndar
             mt[b + 4 * m + i] = gr[i] * pws[m + i] / rd[i]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def sense(k: int, mt: np.ndarray, sc: np.ndarray, rob_c: np.ndarray, rng: np.ndarray,
           mbuf: np.ndarray, meas: np.ndarray) -> None:
     """Sensor model: encoder quantisation, Gaussian noise per field, delay of whole periods.
 
     ``sc``: ``[std pose, pose_rate, twist, lengths, speeds, tensions, motor_angles,
     motor_speeds, quantize, delay_steps, lengths_from_encoders] | angle quantum (m)``.
+    Without any of them ``meas`` is a copy of the true signals ``mt`` (inlined, the common
+    case); otherwise :func:`_sense_model` runs.
     """
+    ideal = True
+    for f in range(N_SENSOR_HEAD):
+        if sc[f] > 0.0:
+            ideal = False
+    if ideal:
+        for j in range(mt.shape[0]):
+            meas[j] = mt[j]
+    else:
+        _sense_model(k, mt, sc, rob_c, rng, mbuf, meas)
+
+
+@njit(cache=True)
+def _sense_model(k: int, mt: np.ndarray, sc: np.ndarray, rob_c: np.ndarray, rng: np.ndarray,
+                 mbuf: np.ndarray, meas: np.ndarray) -> None:
+    """:func:`sense` with a sensor model."""
     n = int(rob_c[1])
     m = int(rob_c[2])
     M = mt.shape[0]
@@ -156,7 +169,7 @@ def sense(k: int, mt: np.ndarray, sc: np.ndarray, rob_c: np.ndarray, rng: np.nda
             meas[j] = src[j]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy")
 def pre_step(k: int, x: np.ndarray, cmd_prev: np.ndarray, wext: np.ndarray,
              rob_p: np.ndarray, rob_c: np.ndarray, pc: np.ndarray, sc: np.ndarray,
              pws: np.ndarray, iws: np.ndarray, mt: np.ndarray, rng: np.ndarray,
@@ -194,7 +207,7 @@ def pre_step(k: int, x: np.ndarray, cmd_prev: np.ndarray, wext: np.ndarray,
     return OK
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy")
 def post_step(k: int, row: int, t: float, dt: float, nsub: int, method: int, x: np.ndarray,
               out: np.ndarray, cmd_prev: np.ndarray, ref: np.ndarray, wext: np.ndarray,
               rob_p: np.ndarray, pc: np.ndarray, pws: np.ndarray, iws: np.ndarray,
@@ -299,11 +312,16 @@ def _run_steps(step, k0: int, k1: int, dt: float, nsub: int, method: int, rec_ev
 #: the loop with the step as a function pointer (:data:`STEP_TYPE`): compiled once, cached on
 #: disk, shared by every controller (a fresh process loads it instead of compiling). Its one
 #: signature ``_RUN_SIG`` is loaded on first use by :func:`ensure_loops` (not at import).
-run_steps = njit(cache=True)(_run_steps)
+#: :func:`pre_step`, :func:`post_step`, the ideal-sensor path of :func:`sense` and the
+#: integrator are inlined into it: a numba call passes each array as seven words, which
+#: cost ~0.1 us per period in calls alone (measured on planar4: 0.44 -> 0.26 us per step
+#: with the fused point-mass RK4). ``error_model="numpy"``: the inlined kernels compile with
+#: the caller's error model, and a zero length must give NaN (then a clean stop), not raise.
+run_steps = njit(cache=True, error_model="numpy")(_run_steps)
 #: the loop specialised on the step dispatcher (the step a compile-time constant): compiled
 #: per step function and per process (numba cannot cache it); only for numba steps that do
 #: not compile to STEP_SIG
-run_steps_specialised = njit(_run_steps)
+run_steps_specialised = njit(error_model="numpy")(_run_steps)
 
 
 @njit(cache=True, inline="always")
@@ -315,7 +333,7 @@ def _variant_scratch(D: int, S: int, n_meas: int, n_out: int, cws_size: int, pws
             np.zeros((D + 1, n_meas)), np.zeros(cws_size), np.zeros(pws_size), np.zeros(5 * S))
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, error_model="numpy")
 def run_batch(step, K: int, dt: float, nsub: int, method: int, rec_every: int, X, CS, P,
               ROBP, ROBC, pc, SC, refs, WEXT, RNG, bounds, n_meas: int, n_out: int,
               cws_size: int, pws_size: int, REC, STATUS) -> None:
@@ -332,7 +350,7 @@ def run_batch(step, K: int, dt: float, nsub: int, method: int, rec_every: int, X
                   pws, iws, bounds, REC[j], STATUS[j])
 
 
-@njit(parallel=True)
+@njit(parallel=True, error_model="numpy")
 def run_batch_specialised(step, K: int, dt: float, nsub: int, method: int, rec_every: int, X,
                           CS, P, ROBP, ROBC, pc, SC, refs, WEXT, RNG, bounds, n_meas: int,
                           n_out: int, cws_size: int, pws_size: int, REC, STATUS) -> None:

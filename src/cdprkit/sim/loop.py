@@ -318,7 +318,7 @@ def run_prepared(p: Prepared, *, compiled: bool | None = None, chunk_steps: int 
     code = L.OK
     while k0 < p.K and code == L.OK:
         k1 = min(p.K, k0 + chunk_steps)
-        rec = np.full((k1 - k0, ncol), np.nan)
+        rec = np.empty((k1 - k0, ncol))  # rows past status[7] are never kept
         status[7] = 0
         try:
             if use_c:
