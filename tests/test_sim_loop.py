@@ -74,6 +74,39 @@ def test_divergence_stops_with_reason_and_keeps_rows():
     assert 0 < len(run) < 2001 and np.all(np.isfinite(run.data[:, :5]))
 
 
+
+def test_zero_cable_length_stops_cleanly_on_every_plant_path():
+    """A cable of zero length reached during a run gives the stop reason "cable length <= 0"
+    (NaN in the kernels, then the loop's check), not a ZeroDivisionError out of compiled code:
+    the point-mass path (planar4) and the general rigid-body path (ipanema1)."""
+    from cdprkit.control.base import pack_robot
+    from cdprkit.dynamics import _kernels as K
+    from cdprkit.dynamics.plants import plant_vector
+    from cdprkit.model import load_robot
+    from cdprkit.sim import _loop as L
+
+    for name in ("planar4", "ipanema1"):
+        r = load_robot(name)
+        n, m = r.n_dof, r.n_cables
+        rob = pack_robot(r)
+        q = np.zeros(n)
+        q[:min(n, 3)] = (r.anchors[0] - r.attachments[0])[:min(n, 3)]  # cable 0 has length 0
+        x = np.concatenate([q, np.full(n, 0.1)])
+        pc = plant_vector("rigid_winch", 0)
+        pws = np.zeros(K.plant_ws_size(n, m))
+        xd = np.zeros(2 * n)
+        K.rhs_into(x, np.full(m, 10.0), np.zeros(n), rob, pc, xd, pws)  # must not raise
+        assert pws[0] == 0.0, name  # the length, then the loop's check
+        K.plant_setup(rob, pc, pws)
+        M = 3 * n + 5 * m
+        status = np.zeros(L.STATUS_SIZE + m)
+        bounds = np.array([np.full(n, -1e9), np.full(n, 1e9)])
+        code = L.pre_step(0, x, np.full(m, 10.0), np.zeros(n), rob, rob, pc,
+                          np.zeros(L.N_SENSOR_HEAD + m), pws, np.zeros(5 * 2 * n), np.zeros(M),
+                          np.array([1], np.uint64), np.zeros((1, M)), np.zeros(M), bounds, status)
+        assert code == L.ZERO_LENGTH and status[0] == L.ZERO_LENGTH, name
+
+
 def test_elastic_step_too_large_is_refused():
     sc = _sc(plant={"model": "elastic", "substeps": 1}, control_rate=100.0)
     with pytest.raises(SimulationError, match="largest stable"):

@@ -31,13 +31,20 @@ from .._views import borrow, view2d  # view2d also re-exported from here
 from ..kinematics import _kernels as _kin
 from ..kinematics._kernels import _column, pose_to_frame
 
+#: every plant kernel compiles with numpy's error model: a division by a zero cable length
+#: gives inf/NaN (the loops then stop with "cable length <= 0" or "non-finite state") instead
+#: of raising ZeroDivisionError out of compiled code; inlined kernels take their caller's
+#: flags, so the callers (the simulation loops) use the same model
+_kernel = njit(cache=True, error_model="numpy")
+_kernel_inline = njit(cache=True, inline="always", error_model="numpy")
+
 # inlined builds of the kinematics kernels (same source, compiled into the callers: a
 # non-inlined numba call with array arguments costs ~30 ns of reference counting)
-cable_one = njit(inline="always")(_kin.cable_one.py_func)
-_cholesky_solve = njit(inline="always")(_kin._cholesky_solve.py_func)
+cable_one = njit(inline="always", error_model="numpy")(_kin.cable_one.py_func)
+_cholesky_solve = njit(inline="always", error_model="numpy")(_kin._cholesky_solve.py_func)
 
 
-@njit(cache=True, inline="always")
+@_kernel_inline
 def ik_into(motion: int, q: np.ndarray, geom: np.ndarray, L: np.ndarray, U: np.ndarray,
             W: np.ndarray, p: np.ndarray, R: np.ndarray, bw: np.ndarray) -> None:
     """Inlined :func:`cdprkit.kinematics._kernels.ik_into` (same kernels)."""
@@ -80,12 +87,12 @@ POINT_HEAD = 16
 POINT_FIELDS = 10
 
 
-@njit(cache=True, inline="always")
+@_kernel_inline
 def _point_base(n: int, m: int) -> int:
     return 12 * m + 2 * n * m + 3 * n * n + 6 * n + 48
 
 
-@njit(cache=True, inline="always")
+@_kernel_inline
 def _views(ws: np.ndarray, n: int, m: int):
     o = 0
     L = ws[o:o + m]
@@ -133,7 +140,7 @@ def _views(ws: np.ndarray, n: int, m: int):
 # --------------------------------------------------------------------------- platform
 
 
-@njit(cache=True)
+@_kernel
 def platform_mass_into(motion: int, R: np.ndarray, mass: float, com: np.ndarray,
                        inertia: np.ndarray, M: np.ndarray) -> None:
     """Platform mass matrix ``M`` (n, n) in twist coordinates of the frame origin.
@@ -196,7 +203,7 @@ def platform_mass_into(motion: int, R: np.ndarray, mass: float, com: np.ndarray,
             M[b_, 3 + a] = M[3 + a, b_]
 
 
-@njit(cache=True)
+@_kernel
 def platform_bias_into(motion: int, R: np.ndarray, mass: float, com: np.ndarray,
                        inertia: np.ndarray, gravity: np.ndarray, nu: np.ndarray,
                        h: np.ndarray) -> None:
@@ -254,7 +261,7 @@ def platform_bias_into(motion: int, R: np.ndarray, mass: float, com: np.ndarray,
     h[5] = w0 * i1 - w1 * i0 + mass * (c0 * a1 - c1 * a0) - (c0 * g1 - c1 * g0)
 
 
-@njit(cache=True, inline="always")
+@_kernel_inline
 def pose_rate_from_twist(motion: int, q: np.ndarray, nu: np.ndarray, qd: np.ndarray) -> None:
     """``q_dot = G(q)^{-1} nu`` (Z-Y-X Euler rates for the 6-DOF case)."""
     n = q.shape[0]
@@ -270,7 +277,7 @@ def pose_rate_from_twist(motion: int, q: np.ndarray, nu: np.ndarray, qd: np.ndar
         qd[3] = wz + sb * gd
 
 
-@njit(cache=True)
+@_kernel
 def twist_acc_from_pose_into(motion: int, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray,
                              nu: np.ndarray, nud: np.ndarray) -> None:
     """Twist ``nu = G q_dot`` and its derivative ``nu_dot = G q_ddot + G_dot q_dot``."""
@@ -296,7 +303,7 @@ def twist_acc_from_pose_into(motion: int, q: np.ndarray, qd: np.ndarray, qdd: np
 # --------------------------------------------------------------------------- cables
 
 
-@njit(cache=True)
+@_kernel
 def cable_state_into(motion: int, q: np.ndarray, nu: np.ndarray, geom: np.ndarray,
                      ws: np.ndarray, with_lvp: bool) -> None:
     """IK plus cable speeds ``l_dot = -W^T nu`` and (optionally) the velocity-product part
@@ -382,7 +389,7 @@ def cable_state_into(motion: int, q: np.ndarray, nu: np.ndarray, geom: np.ndarra
 # --------------------------------------------------------------------------- right-hand side
 
 
-@njit(cache=True, inline="always")
+@_kernel_inline
 def _servo_torque(pc: np.ndarray, sp: float, ang: float, spd: float, z: float) -> float:
     """Servo motor torque (reel-in positive) and whether it saturated (sign trick: returns
     the torque; saturation is detected by the caller comparing with the unsaturated value)."""
@@ -400,7 +407,7 @@ def _servo_torque(pc: np.ndarray, sp: float, ang: float, spd: float, z: float) -
     return -u
 
 
-@njit(cache=True, error_model="numpy")
+@_kernel
 def plant_setup(rob: np.ndarray, pc: np.ndarray, ws: np.ndarray) -> None:
     """Choose the evaluation path of a run once and store its per-cable constants in ``ws``.
 
@@ -442,7 +449,7 @@ def plant_setup(rob: np.ndarray, pc: np.ndarray, ws: np.ndarray) -> None:
         k[6, i] = rd / rob[c + 3 * m + i] if kind == CMD_TENSION else 1.0
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@_kernel_inline
 def _point_cable(k: np.ndarray, i: int, q0: float, q1: float, q2: float, v0: float,
                  v1: float, v2: float, vv: float):
     """Cable ``i`` of the point-mass path at position ``q`` and velocity ``v`` (``vv = |v|^2``):
@@ -460,7 +467,7 @@ def _point_cable(k: np.ndarray, i: int, q0: float, q1: float, q2: float, v0: flo
     return Li, e0, e1, e2, uv, (vv - uv * uv) * r
 
 
-@njit(cache=True, inline="always")
+@_kernel_inline
 def _add_outer3(a00: float, a01: float, a02: float, a11: float, a12: float, a22: float,
                 dj: float, e0: float, e1: float, e2: float):
     """The symmetric 3 x 3 ``A`` (upper triangle) plus ``dj e e^T``."""
@@ -468,7 +475,7 @@ def _add_outer3(a00: float, a01: float, a02: float, a11: float, a12: float, a22:
             a11 + dj * e1 * e1, a12 + dj * e1 * e2, a22 + dj * e2 * e2)
 
 
-@njit(cache=True, inline="always")
+@_kernel_inline
 def _solve_sym2(a00: float, a01: float, a11: float, b0: float, b1: float):
     """``A^-1 b`` for the symmetric 2 x 2 ``A`` by the adjugate; NaN unless ``A`` is
     positive definite."""
@@ -479,7 +486,7 @@ def _solve_sym2(a00: float, a01: float, a11: float, b0: float, b1: float):
     return np.nan, np.nan
 
 
-@njit(cache=True, inline="always")
+@_kernel_inline
 def _solve_sym3(a00: float, a01: float, a02: float, a11: float, a12: float, a22: float,
                 b0: float, b1: float, b2: float):
     """``A^-1 b`` for the symmetric 3 x 3 ``A`` by the adjugate; NaN unless ``A`` is
@@ -498,7 +505,7 @@ def _solve_sym3(a00: float, a01: float, a02: float, a11: float, a12: float, a22:
     return np.nan, np.nan, np.nan
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@_kernel_inline
 def _point_accel2(k: np.ndarray, m: int, mass: float, b0: float, b1: float, cmd: np.ndarray,
                   q0: float, q1: float, v0: float, v1: float):
     """Acceleration of the planar point mass at ``(q, v)`` on the ``rigid_winch`` point path
@@ -528,7 +535,7 @@ def _point_accel2(k: np.ndarray, m: int, mass: float, b0: float, b1: float, cmd:
     return _solve_sym2(a00, a01, a11, b0, b1)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@_kernel_inline
 def _point_accel3(k: np.ndarray, m: int, mass: float, b0: float, b1: float, b2: float,
                   cmd: np.ndarray, q0: float, q1: float, q2: float, v0: float, v1: float,
                   v2: float):
@@ -551,7 +558,7 @@ def _point_accel3(k: np.ndarray, m: int, mass: float, b0: float, b1: float, b2: 
     return _solve_sym3(a00, a01, a02, a11, a12, a22, b0, b1, b2)
 
 
-@njit(cache=True, inline="always")
+@_kernel_inline
 def _point_consts(rob: np.ndarray, ws: np.ndarray):
     """Run constants of the point path: ``k`` (POINT_FIELDS, m) from :func:`plant_setup`."""
     n = int(rob[1])
@@ -560,7 +567,7 @@ def _point_consts(rob: np.ndarray, ws: np.ndarray):
     return view2d(ws[o + POINT_HEAD:o + POINT_HEAD + POINT_FIELDS * m], POINT_FIELDS, m)
 
 
-@njit(cache=True, error_model="numpy")
+@_kernel
 def _point_stage(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
                  xdot: np.ndarray, ws: np.ndarray) -> None:
     """:func:`_rhs_point` of a ``rigid_winch`` plant without the cable signals and without
@@ -586,7 +593,7 @@ def _point_stage(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarr
     xdot[2] = x[5]
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@_kernel_inline
 def _rk4_point(x: np.ndarray, h: float, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
                ws: np.ndarray, iws: np.ndarray, k1_ready: bool) -> None:
     """:func:`rk4_step` on the point-mass ``rigid_winch`` path, fused: the four stages of
@@ -647,7 +654,7 @@ def _rk4_point(x: np.ndarray, h: float, cmd: np.ndarray, wext: np.ndarray, rob: 
     x[5] = v2 + h / 6.0 * (a2 + 2.0 * c2 + 2.0 * d2 + e2)
 
 
-@njit(cache=True, error_model="numpy")
+@_kernel
 def _rhs_point(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
                pc: np.ndarray, xdot: np.ndarray, ws: np.ndarray, kin_ready: bool,
                signals: bool) -> None:
@@ -773,7 +780,7 @@ def _rhs_point(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray
         xdot[5] = acc2
 
 
-@njit(cache=True, inline="always")
+@_kernel_inline
 def _rhs(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
          pc: np.ndarray, xdot: np.ndarray, ws: np.ndarray, kin_ready: bool,
          signals: bool = True) -> None:
@@ -790,7 +797,7 @@ def _rhs(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
         _rhs_general(x, cmd, wext, rob, pc, xdot, ws, kin_ready)
 
 
-@njit(cache=True)
+@_kernel
 def _rhs_general(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
                  pc: np.ndarray, xdot: np.ndarray, ws: np.ndarray, kin_ready: bool) -> None:
     """Time derivative ``xdot`` of the plant state under command ``cmd`` (m,) (held).
@@ -952,7 +959,7 @@ def _rhs_general(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarr
         xdot[n + a] = acc[a]
 
 
-@njit(cache=True)
+@_kernel
 def rhs_into(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
              pc: np.ndarray, xdot: np.ndarray, ws: np.ndarray) -> None:
     """Time derivative of the plant state (see :func:`_rhs` for the equations); any ``ws``
@@ -961,7 +968,7 @@ def rhs_into(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
     _rhs(x, cmd, wext, rob, pc, xdot, ws, False)
 
 
-@njit(cache=True, inline="always")
+@_kernel_inline
 def rhs_prepared_into(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
                       pc: np.ndarray, xdot: np.ndarray, ws: np.ndarray) -> None:
     """:func:`rhs_into` into a ``ws`` that :func:`plant_setup` already prepared for this
@@ -969,7 +976,7 @@ def rhs_prepared_into(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.
     _rhs(x, cmd, wext, rob, pc, xdot, ws, False)
 
 
-@njit(cache=True, inline="always")
+@_kernel_inline
 def rhs_reuse_into(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
                    pc: np.ndarray, xdot: np.ndarray, ws: np.ndarray) -> None:
     """:func:`rhs_into` at the ``x`` of the previous evaluation into the same ``ws`` (only
@@ -985,13 +992,15 @@ def integrator_ws_size(S: int) -> int:
     return 5 * S
 
 
-@njit(cache=True, inline="always")
+@_kernel_inline
 def rk4_step(x: np.ndarray, h: float, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
              pc: np.ndarray, ws: np.ndarray, iws: np.ndarray, k1_ready: bool) -> None:
     """One classical Runge-Kutta step of length ``h`` (s), in place.
 
     ``iws`` (5 S,) holds ``k1 | k2 | k3 | k4 | x_tmp``; with ``k1_ready`` the caller already
-    evaluated ``k1 = f(x)`` into ``iws[:S]`` (the loop records the signals of that call).
+    evaluated ``k1 = f(x)`` into ``iws[:S]`` (the loop records the signals of that call). The
+    point-mass ``rigid_winch`` path runs the fused :func:`_rk4_point` instead (same numbers;
+    it only reads ``iws[:S]``).
     """
     if ws[_point_base(int(rob[1]), int(rob[2]))] == 1.0 and int(pc[0]) == RIGID_WINCH:
         _rk4_point(x, h, cmd, wext, rob, ws, iws, k1_ready)  # the fused point-mass path
@@ -1015,7 +1024,7 @@ def rk4_step(x: np.ndarray, h: float, cmd: np.ndarray, wext: np.ndarray, rob: np
         x[j] += h / 6.0 * (iws[j] + 2.0 * iws[S + j] + 2.0 * iws[2 * S + j] + iws[3 * S + j])
 
 
-@njit(cache=True, inline="always")
+@_kernel_inline
 def semi_implicit_euler_step(x: np.ndarray, h: float, cmd: np.ndarray, wext: np.ndarray,
                              rob: np.ndarray, pc: np.ndarray, ws: np.ndarray, iws: np.ndarray,
                              k1_ready: bool) -> None:
@@ -1046,7 +1055,7 @@ def semi_implicit_euler_step(x: np.ndarray, h: float, cmd: np.ndarray, wext: np.
         x[j] += h * k1[j]
 
 
-@njit(cache=True)
+@_kernel
 def integrate(x: np.ndarray, h: float, nsub: int, method: int, cmd: np.ndarray,
               wext: np.ndarray, rob: np.ndarray, pc: np.ndarray, ws: np.ndarray,
               iws: np.ndarray, k1_ready: bool) -> None:
@@ -1057,7 +1066,7 @@ def integrate(x: np.ndarray, h: float, nsub: int, method: int, cmd: np.ndarray,
     integrate_prepared(x, h, nsub, method, cmd, wext, rob, pc, ws, iws, k1_ready)
 
 
-@njit(cache=True, inline="always")
+@_kernel_inline
 def integrate_prepared(x: np.ndarray, h: float, nsub: int, method: int, cmd: np.ndarray,
                        wext: np.ndarray, rob: np.ndarray, pc: np.ndarray, ws: np.ndarray,
                        iws: np.ndarray, k1_ready: bool) -> None:
@@ -1071,7 +1080,7 @@ def integrate_prepared(x: np.ndarray, h: float, nsub: int, method: int, cmd: np.
             semi_implicit_euler_step(x, h, cmd, wext, rob, pc, ws, iws, ready)
 
 
-@njit(cache=True)
+@_kernel
 def forward_accel_into(rob: np.ndarray, q: np.ndarray, nu: np.ndarray, tensions: np.ndarray,
                        wext: np.ndarray, acc: np.ndarray, ws: np.ndarray) -> None:
     """Platform acceleration ``nu_dot`` (n,) for given cable tensions (rigid cables, no

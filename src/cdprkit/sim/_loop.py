@@ -55,7 +55,7 @@ STEP_SIG = types.void(_F, _F, _A1, _A1, _A1, _A1, _A1, _A1, _A1)
 STEP_TYPE = types.FunctionType(STEP_SIG)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _splitmix(rng: np.ndarray) -> float:
     """Uniform in (0, 1) from a SplitMix64 state ``rng`` (uint64 (1,))."""
     rng[0] += np.uint64(0x9E3779B97F4A7C15)
@@ -66,14 +66,14 @@ def _splitmix(rng: np.ndarray) -> float:
     return (float(z >> np.uint64(11)) + 0.5) * (1.0 / 9007199254740992.0)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _normal(rng: np.ndarray) -> float:
     u1 = _splitmix(rng)
     u2 = _splitmix(rng)
     return np.sqrt(-2.0 * np.log(u1)) * np.cos(2.0 * np.pi * u2)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def true_signals(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
                  pc: np.ndarray, pws: np.ndarray, xdot: np.ndarray, mt: np.ndarray) -> None:
     """Evaluate the plant at ``x`` under ``cmd``; write the measurement layout into ``mt``
@@ -82,7 +82,7 @@ def true_signals(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarr
     _true_signals(x, cmd, wext, rob, pc, pws, xdot, mt)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _true_signals(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
                   pc: np.ndarray, pws: np.ndarray, xdot: np.ndarray, mt: np.ndarray) -> None:
     """:func:`true_signals` into a ``pws`` prepared for this run."""
@@ -110,7 +110,7 @@ def _true_signals(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndar
             mt[b + 4 * m + i] = gr[i] * pws[m + i] / rd[i]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def sense(k: int, mt: np.ndarray, sc: np.ndarray, rob_c: np.ndarray, rng: np.ndarray,
           mbuf: np.ndarray, meas: np.ndarray) -> None:
     """Sensor model: encoder quantisation, Gaussian noise per field, delay of whole periods.
@@ -131,7 +131,7 @@ def sense(k: int, mt: np.ndarray, sc: np.ndarray, rob_c: np.ndarray, rng: np.nda
         _sense_model(k, mt, sc, rob_c, rng, mbuf, meas)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _sense_model(k: int, mt: np.ndarray, sc: np.ndarray, rob_c: np.ndarray, rng: np.ndarray,
                  mbuf: np.ndarray, meas: np.ndarray) -> None:
     """:func:`sense` with a sensor model."""
@@ -324,7 +324,7 @@ run_steps = njit(cache=True, error_model="numpy")(_run_steps)
 run_steps_specialised = njit(error_model="numpy")(_run_steps)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _variant_scratch(D: int, S: int, n_meas: int, n_out: int, cws_size: int, pws_size: int):
     """Scratch of one batch variant: previous command, controller output, true and delayed
     measurement, the delay buffer of ``D`` periods, controller, plant and integrator
