@@ -8,5 +8,6 @@ control_rate: 500.0
 plant: {model: elastic, integrator: rk4, substeps: auto}
 controller: {type: wave}
 trajectory: {type: circle, radius: 0.4, period: 10.0, center: [0.35, 0.15, 2.0]}
-sensors: {noise: {tensions: 0.5}, quantize_encoders: true, seed: 4}
+sensors: {noise: {tensions: 0.5}, quantize_encoders: true}
 model_errors: {anchor_scale: 1.03}
+seed: 4  # noise and model-error seed (sensors.seed, model_errors.seed)

@@ -8,4 +8,5 @@ control_rate: 1000.0
 plant: {model: rigid_winch, integrator: rk4, substeps: 1}
 controller: {type: smc, c1: 55000.0, c2: 150.0, k: 150.0, q: 100.0}
 trajectory: {type: spiral, amplitude: 0.1, omega: 8.0, duration: 2.0}
-sensors: {quantize_encoders: true, seed: 1}
+sensors: {quantize_encoders: true}
+seed: 1  # noise and model-error seed (sensors.seed, model_errors.seed)

@@ -10,4 +10,5 @@ control_rate: 500.0
 plant: {model: elastic, integrator: rk4, substeps: auto}
 controller: {type: joint_pid, output: servo}
 trajectory: {type: infinity, axis: x, width: 0.2, height: 0.1, period: 8.0}
-sensors: {quantize_encoders: true, seed: 2}
+sensors: {quantize_encoders: true}
+seed: 2  # noise and model-error seed (sensors.seed, model_errors.seed)

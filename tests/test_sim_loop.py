@@ -209,3 +209,127 @@ def test_borrow_keeps_stores_and_python_twin():
     np.testing.assert_allclose(outs[0], outs[1], rtol=1e-12)
     a = np.ones(3)
     assert borrow(a) is a
+
+
+def _py_twin(stop_at: int | None = None, kind: int | None = None):
+    """The planar4 PD controller as a plain Python object; its step raises Ctrl-C at call
+    ``stop_at``."""
+    from cdprkit.control.base import build_controller
+    from cdprkit.model import load_robot
+
+    ctrl = build_controller(BASE["controller"], load_robot("planar4"))
+    calls = [0]
+    py = type(ctrl).step.py_func
+
+    def step(*args):
+        calls[0] += 1
+        if stop_at is not None and calls[0] == stop_at:
+            raise KeyboardInterrupt
+        py(*args)
+
+    class PyCtrl:
+        params = ctrl.params
+        workspace_size = ctrl.workspace_size
+        aux_names = ctrl.aux_names
+        initial_state = ctrl.initial_state
+
+    PyCtrl.kind = ctrl.kind if kind is None else kind
+    PyCtrl.step = staticmethod(step)
+    return PyCtrl()
+
+
+def test_ctrl_c_reraises_by_default_and_returns_on_request():
+    """Ctrl-C: the finished chunks reach ``on_chunk``; by default KeyboardInterrupt then
+    propagates (a script can be stopped), with ``on_interrupt="return"`` the partial run comes
+    back, its termination time the last row's time and its steps the periods run."""
+    got = []
+    with pytest.raises(KeyboardInterrupt):
+        simulate(BASE, controller=_py_twin(stop_at=120), chunk_steps=50,
+                 on_chunk=lambda rows, k0: got.append((k0, len(rows))))
+    assert got == [(0, 50), (50, 50), (100, 19)]
+    run = simulate(BASE, controller=_py_twin(stop_at=120), chunk_steps=50,
+                   on_interrupt="return")
+    term = run.termination
+    assert term["reason"] == "interrupted" and not term["completed"]
+    assert len(run) == 119 and term["steps"] == 119
+    assert term["time"] == pytest.approx(run.t[-1]) and run.t[-1] == pytest.approx(0.118)
+
+
+def test_batch_termination_counts_periods_not_rows():
+    runs = simulate_batch([BASE, BASE], record_every=7)
+    for r in runs:
+        assert len(r) == 29  # ceil(201 / 7) rows
+        assert r.termination["steps"] == 201 and r.termination["time"] == pytest.approx(0.2)
+        np.testing.assert_array_equal(r.data, simulate(BASE).data[::7])
+
+
+def test_reference_twist_is_recorded():
+    from cdprkit.dynamics import _kernels as K
+    from cdprkit.model import load_robot
+    from cdprkit.trajectory import build_trajectory
+
+    run = simulate(BASE)
+    tr = build_trajectory(BASE["trajectory"], load_robot("planar4"))
+    _, vel, _ = tr.evaluate(run.t)
+    np.testing.assert_allclose(np.c_[run["v_x_ref"], run["v_y_ref"]], vel, rtol=0, atol=1e-12)
+    assert np.ptp(run["v_x_ref"]) > 0.1  # a moving reference
+    # a 6-DOF robot turning: v_ref = G(q_ref) q_dot_ref (angular part from Euler rates)
+    r = load_robot("ipanema1")
+    sc = {"robot": "ipanema1", "duration": 0.05, "plant": {"model": "rigid"},
+          "controller": {"type": "feedforward"},
+          "trajectory": {"type": "point_to_point", "goal": [0.05, 0.0, 1.0, 0.02, 0.03, 0.05],
+                         "start": [0.0, 0.0, 1.0, 0.0, 0.0, 0.0], "duration": 0.05}}
+    run = simulate(sc)
+    q = np.c_[[run[f"{d}_ref"] for d in r.dof_names]].T
+    vr = np.c_[[run[f"v_{d}_ref"] for d in r.dof_names]].T
+    tr = build_trajectory(sc["trajectory"], r)
+    _, qd, _ = tr.evaluate(run.t)
+    k = len(run) // 2
+    nu, nud = np.zeros(6), np.zeros(6)
+    K.twist_acc_from_pose_into(r.motion.code, q[k], qd[k], np.zeros(6), nu, nud)
+    np.testing.assert_allclose(vr[k], nu, rtol=0, atol=1e-12)
+    assert not np.allclose(nu[3:], qd[k, 3:])  # Euler rates are not the angular velocity
+
+
+def test_solve_ivp_integrator_checks_rk4():
+    a = simulate(_sc(duration=0.05))
+    b = simulate(_sc(duration=0.05, plant={"model": "rigid_winch", "integrator": "solve_ivp"}))
+    assert b.termination["completed"] and len(a) == len(b)
+    err = np.abs(a["x"] - b["x"]).max()
+    assert 0 < err < 1e-9  # fixed-step RK4 at 1 ms against DOP853 at 1e-10
+    with pytest.raises(SimulationError, match="one variant at a time"):
+        simulate_batch([_sc(duration=0.05, plant={"model": "rigid_winch",
+                                                  "integrator": "solve_ivp"})])
+
+
+def test_oversized_run_and_unknown_command_kind_are_refused():
+    with pytest.raises(SimulationError, match=r"duration = 1e\+09 s.*GiB"):
+        simulate(_sc(duration=1e9))
+    with pytest.raises(SimulationError, match="delay_steps"):
+        simulate(_sc(sensors={"delay_steps": 10**9}))
+    with pytest.raises(SimulationError, match="not a command kind"):
+        simulate(BASE, controller=_py_twin(kind=7))
+
+
+def test_disturbance_table_from_csv(tmp_path):
+    from cdprkit.sim.loop import prepare
+
+    f = tmp_path / "w.csv"
+    f.write_text("t,fx,fy\n0,0,0\n0.1,1,-2\n")
+    p = prepare(_sc(disturbance={"file": str(f)}))
+    t = np.arange(p.K) * p.dt
+    on = t <= 0.1
+    np.testing.assert_allclose(p.wext[on, 0], 10 * t[on], atol=1e-12)
+    np.testing.assert_allclose(p.wext[on, 1], -20 * t[on], atol=1e-12)
+    assert np.all(p.wext[~on] == 0.0)
+    # added to the constant wrench; a run feels it
+    p2 = prepare(_sc(disturbance={"file": str(f), "wrench": [0.5, 0.0]}))
+    np.testing.assert_allclose(p2.wext[:, 0], p.wext[:, 0] + 0.5)
+    assert np.abs(simulate(_sc(disturbance={"file": str(f)}))["x"]
+                  - simulate(BASE)["x"]).max() > 1e-6
+    for text, msg in [("t,fx\n0,1\n", "needs 3 columns"), ("t,fx,fy\n0,1,2\n0,1,2\n", "increase"),
+                      ("t,fx,fy\n0,1,nan\n", "non-finite"), ("t,fx,fy\n0,a,1\n", "not all numbers"),
+                      ("t,fx,fy\n", "at least one row")]:
+        f.write_text(text)
+        with pytest.raises(SimulationError, match=msg):
+            prepare(_sc(disturbance={"file": str(f)}))

@@ -9,6 +9,7 @@ message on stderr with exit code 2, never as a traceback.
 from __future__ import annotations
 
 import sys
+import warnings
 
 import typer
 
@@ -25,22 +26,31 @@ for _module in (kinematics, statics, simulate, analysis, studies):
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of the ``cdpr`` console script."""
-    from ._common import print_error
+    """Entry point of the ``cdpr`` console script; returns the exit code.
+
+    Exit codes: 0 success, 2 a user mistake (one ``error:`` line on stderr), 130 Ctrl-C
+    (one ``interrupted`` line). Warnings show as one ``warning: <message>`` line each.
+    """
+    from ._common import Interrupted, print_error, print_interrupted, show_warning
 
     try:
-        app(args=argv, standalone_mode=False)
+        with warnings.catch_warnings():
+            warnings.showwarning = show_warning  # restored when the block ends
+            code = app(args=argv, standalone_mode=False)
     except CdprError as e:
         print_error(str(e))
         return 2
+    except Interrupted as e:
+        print_interrupted(str(e))
+        return 130
     except typer.Abort:
         print_error("aborted")
         return 130
     except KeyboardInterrupt:
-        print_error("interrupted")
+        print_interrupted()
         return 130
     except typer.Exit as e:
-        return int(e.exit_code)
+        code = e.exit_code
     except Exception as e:
         # Usage errors of the click layer under typer (missing option, extra argument,
         # unknown command): typer ships its own copy of click, so test by behaviour.
@@ -48,7 +58,11 @@ def main(argv: list[str] | None = None) -> int:
             e.show()
             return int(e.exit_code)
         raise
-    return 0
+    # typer returns the code of a typer.Exit, and turns a KeyboardInterrupt into 130
+    code = int(code) if isinstance(code, int) else 0
+    if code == 130:
+        print_interrupted()
+    return code
 
 
 if __name__ == "__main__":

@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from ..errors import InputError
@@ -22,9 +23,30 @@ err_console = Console(stderr=True, width=None if sys.stderr.isatty() else 132)
 ROBOT_HELP = "Library robot name (see `cdpr robots`) or path to a robot YAML file."
 
 
+class Interrupted(Exception):
+    """Ctrl-C, after the command saved what it had; the message says what and where.
+
+    :func:`cdprkit.cli.main` prints it on one line and exits with code 130.
+    """
+
+
 def print_error(message: str) -> None:
     """Print a user-facing error without traceback."""
-    err_console.print(f"[bold red]error:[/] {message}", highlight=False, soft_wrap=True)
+    err_console.print(f"[bold red]error:[/] {escape(message)}", highlight=False,
+                      soft_wrap=True)
+
+
+def print_interrupted(detail: str = "") -> None:
+    """Print the one line of an interrupted command (Ctrl-C), with an optional detail."""
+    err_console.print("[bold yellow]interrupted[/]" + (f": {escape(detail)}" if detail else ""),
+                      highlight=False, soft_wrap=True)
+
+
+def show_warning(message: Warning | str, category: type[Warning], filename: str, lineno: int,
+                 file: Any = None, line: str | None = None) -> None:
+    """:func:`warnings.showwarning` of the CLI: one line ``warning: <message>`` on stderr."""
+    err_console.print(f"[yellow]warning:[/] {escape(str(message))}", highlight=False,
+                      soft_wrap=True)
 
 
 def robot_arg(name: str) -> Robot:

@@ -3,50 +3,61 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
+from ..errors import CdprError, InputError
 from ..kinematics.poses import as_poses, pose_from_user
-from ._common import ROBOT_HELP, console, parse_numbers, print_json, table
+from ._common import ROBOT_HELP, Interrupted, console, parse_numbers, print_json, table
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from ..io.runs import RunWriter
+    from ..model import Robot
+    from ..sim import Prepared, Run, Scenario
 
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON object (SI units).")]
 
 
 def simulate_cmd(
     scenario: Annotated[Path, typer.Argument(help="Scenario YAML file (see examples/).")],
-    out: Annotated[Path | None, typer.Option("--out", help="Output directory.")] = None,
+    out: Annotated[Path | None, typer.Option(
+        "--out", help="Run directory (default out/runs/<scenario name>); the files of an "
+        "earlier run there are replaced, other files are kept.")] = None,
     set_: Annotated[list[str] | None, typer.Option(
         "--set", help="Override a scenario key: dotted.key=value (YAML value); repeatable.")
     ] = None,
     no_plots: Annotated[bool, typer.Option("--no-plots", help="Skip the PNG plots.")] = False,
+    no_csv: Annotated[bool, typer.Option(
+        "--no-csv", help="Skip timeseries.csv (the Parquet parts hold the same rows).")
+    ] = False,
     json_out: JsonOpt = False,
 ) -> None:
     """Run a closed-loop simulation and write the run directory."""
-    from ..io.runs import RunWriter, finish_run_dir, write_scenario
-    from ..sim import load_scenario, prepare, run_prepared
+    from ..io.runs import RunWriter, finish_run_dir, open_run_dir, write_scenario
+    from ..sim import load_scenario
 
     sc = load_scenario(scenario, set_ or [])
-    p = prepare(sc)
-    out_dir = out if out is not None else Path("out") / "runs" / sc.name
+    p = _prepare(scenario, sc)
+    out_dir = open_run_dir(out if out is not None else Path("out") / "runs" / sc.name,
+                           name="--out")
     write_scenario(out_dir, sc.model_dump(mode="json"))
     writer = RunWriter(out_dir, p.columns)
-    chunk = max(1000, p.K // 20)
-    if json_out:
-        run = run_prepared(p, chunk_steps=chunk, on_chunk=writer.write_chunk)
-    else:
-        from rich.progress import Progress
-
-        with Progress(console=console, transient=True) as prog:
-            task = prog.add_task(f"simulating {sc.name}", total=p.K)
-            run = run_prepared(p, chunk_steps=chunk, on_chunk=writer.write_chunk,
-                               progress=lambda done, total: prog.update(task, completed=done))
-    metrics = finish_run_dir(out_dir, run, p.robot.dof_names, plots=not no_plots)
+    run = _run(p, writer, progress=not json_out)
+    term = run.termination
+    if term["reason"] == "interrupted":
+        finish_run_dir(out_dir, run, p.robot.dof_names, plots=False, csv=False)
+        raise Interrupted(f"stopped at t = {term['time']:.4g} s; the {writer.rows} rows "
+                          f"simulated are in {out_dir / 'timeseries'} (Parquet), with "
+                          f"metadata.json and metrics.json in {out_dir}")
+    metrics = finish_run_dir(out_dir, run, p.robot.dof_names, plots=not no_plots,
+                             csv=not no_csv)
     if json_out:
         print_json({"out_dir": str(out_dir), "metrics": metrics, "events": run.events,
-                    "termination": run.termination})
+                    "termination": term})
         return
-    term = run.termination
     console.print(f"[bold]{sc.name}[/]: {term['reason']} at t = {term['time']:.4g} s "
                   f"({term['steps']} steps); written to {out_dir}")
     tr = metrics.get("tracking", {})
@@ -68,6 +79,46 @@ def simulate_cmd(
                           "plant.model: elastic")
 
 
+def _prepare(path: Path, sc: Scenario) -> Prepared:
+    """:func:`~cdprkit.sim.prepare` the scenario; its errors name the scenario file."""
+    from ..sim import prepare
+
+    try:
+        return prepare(sc)
+    except CdprError as e:
+        msg = str(e)
+        if msg.startswith(str(path)):
+            raise
+        raise type(e)(f"{path}: {msg}") from None
+
+
+def _run(p: Prepared, writer: RunWriter, progress: bool) -> Run:
+    """Run ``p``, streaming the rows to ``writer`` (with ``progress``, a progress bar).
+
+    A Ctrl-C in the loop or while a part is written returns the rows stored so far
+    (termination reason ``interrupted``); one in the progress bar's start-up raises
+    :class:`Interrupted`.
+    """
+    from functools import partial
+
+    from ..sim import run_prepared
+
+    run = partial(run_prepared, p, chunk_steps=max(1000, p.K // 20),
+                  on_chunk=writer.write_chunk, on_interrupt="return")
+    try:
+        if not progress:
+            return run()
+        from rich.progress import Progress
+
+        with Progress(console=console, transient=True) as prog:
+            task = prog.add_task(f"simulating {p.scenario.name}", total=p.K)
+            return run(progress=lambda done, total: prog.update(task, completed=done))
+    except KeyboardInterrupt:
+        raise Interrupted(f"the {writer.rows} rows written so far are in {writer.ts} "
+                          "(Parquet); the run stopped between two chunks, so metadata.json "
+                          "and metrics.json are missing") from None
+
+
 def dynamics_cmd(
     robot: Annotated[str, typer.Argument(help=ROBOT_HELP, show_default=False)],
     pose: Annotated[str, typer.Option("--pose", help="Pose: m, then degrees.")],
@@ -83,22 +134,51 @@ def dynamics_cmd(
     from ..model import load_robot
 
     r = load_robot(robot)
-    q = as_poses(r, pose_from_user(r, parse_numbers(pose, "--pose")), name="--pose",
-                 check_bounds=False)
+    q = as_poses(r, pose_from_user(r, parse_numbers(pose, "--pose")), name="--pose")
+    _check_regular(r, q)
     nu = np.zeros(r.n_dof)
     if twist is not None:
-        tw = np.array(parse_numbers(twist, "--twist"), float)
-        npos = r.motion.n_position
-        if tw.shape[0] == r.n_dof:
-            tw[npos:] = np.deg2rad(tw[npos:])
-        nu = tw
-    acc = forward_dynamics(r, q, nu, parse_numbers(tensions, "--tensions"))
+        nu = _values(twist, "--twist", r.n_dof, list(r.dof_names))
+        nu[r.motion.n_position:] = np.deg2rad(nu[r.motion.n_position:])
+    t = _values(tensions, "--tensions", r.n_cables, list(r.cable_names))
+    acc = forward_dynamics(r, q, nu, t)
+    bad = [d for d, a in zip(r.dof_names, acc, strict=True) if not np.isfinite(a)]
+    if bad:
+        inputs = "--tensions" + (" or --twist" if twist is not None else "")
+        raise InputError(f"the platform acceleration overflows in {', '.join(bad)} (not a "
+                         f"finite number): {inputs} are too large for this platform "
+                         f"(largest tension {float(np.max(t)):.3g} N, mass "
+                         f"{float(r.mass):.3g} kg)")
     if json_out:
         print_json({"robot": r.name, "pose": q, "twist": nu, "accel": acc})
         return
     console.print(table(f"platform acceleration of {r.name} (m/s^2, rad/s^2)",
                         ["", "accel"], [[d, float(a)] for d, a in zip(r.dof_names, acc,
                                                                          strict=True)]))
+
+
+def _values(text: str, name: str, k: int, labels: list[str]) -> np.ndarray:
+    """Parse ``k`` numbers of the option ``name`` (one per label)."""
+    import numpy as np
+
+    v = np.array(parse_numbers(text, name), float)
+    if v.shape[0] != k:
+        raise InputError(f"{name} needs {k} values ({', '.join(labels)}), got {v.shape[0]}")
+    return v
+
+
+def _check_regular(r: Robot, q: np.ndarray) -> None:
+    """Refuse a singular pose (a cable of zero length, or its attachment inside its pulley),
+    naming the cables."""
+    from ..kinematics import IKBuffers, ik_into
+
+    lengths = ik_into(q, IKBuffers(r)).lengths
+    bad = [c for c, length in zip(r.cable_names, lengths, strict=True) if not length > 0.0]
+    if bad:
+        which = f"cable {bad[0]} has" if len(bad) == 1 else f"cables {', '.join(bad)} have"
+        raise InputError(f"--pose is singular for robot {r.name!r}: {which} zero length (the "
+                         "attachment on its anchor) or the attachment is inside its pulley; "
+                         "the dynamics is undefined there")
 
 
 def register(app: typer.Typer) -> None:

@@ -277,6 +277,23 @@ def pose_rate_from_twist(motion: int, q: np.ndarray, nu: np.ndarray, qd: np.ndar
         qd[3] = wz + sb * gd
 
 
+@_kernel_inline
+def twist_from_pose_rate(motion: int, q: np.ndarray, qd: np.ndarray, nu: np.ndarray) -> None:
+    """Twist ``nu = G(q) q_dot`` (n,) of the pose rate ``q_dot`` (the velocity part of
+    :func:`twist_acc_from_pose_into`; Z-Y-X Euler rates to the angular velocity for the 6-DOF
+    case, the identity otherwise)."""
+    n = q.shape[0]
+    for a in range(n):
+        nu[a] = qd[a]
+    if motion == 3:
+        ca, sa = np.cos(q[3]), np.sin(q[3])
+        cb, sb = np.cos(q[4]), np.sin(q[4])
+        ad, bd, gd = qd[3], qd[4], qd[5]
+        nu[3] = -sa * bd + ca * cb * gd
+        nu[4] = ca * bd + sa * cb * gd
+        nu[5] = ad - sb * gd
+
+
 @_kernel
 def twist_acc_from_pose_into(motion: int, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray,
                              nu: np.ndarray, nud: np.ndarray) -> None:
@@ -1071,13 +1088,15 @@ def integrate_prepared(x: np.ndarray, h: float, nsub: int, method: int, cmd: np.
                        wext: np.ndarray, rob: np.ndarray, pc: np.ndarray, ws: np.ndarray,
                        iws: np.ndarray, k1_ready: bool) -> None:
     """:func:`integrate` into a ``ws`` prepared by :func:`plant_setup` (the loops). The
-    intermediate evaluations leave the cable signals in ``ws`` unspecified."""
+    intermediate evaluations leave the cable signals in ``ws`` unspecified. ``method`` 2
+    (``solve_ivp``) leaves ``x`` unchanged: the Python loop integrates with scipy."""
     for s in range(nsub):
         ready = k1_ready and s == 0
         if method == 0:
             rk4_step(x, h, cmd, wext, rob, pc, ws, iws, ready)
-        else:
+        elif method == 1:
             semi_implicit_euler_step(x, h, cmd, wext, rob, pc, ws, iws, ready)
+        # method 2 (solve_ivp): the Python loop integrates the period
 
 
 @_kernel

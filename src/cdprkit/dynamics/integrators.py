@@ -3,7 +3,10 @@
 
 The compiled steps are :func:`cdprkit.dynamics._kernels.rk4_step` and
 :func:`~cdprkit.dynamics._kernels.semi_implicit_euler_step`; the loop runs them in lockstep
-with the controller (``substeps`` per control period, command held).
+with the controller (``substeps`` per control period, command held). ``plant.integrator:
+solve_ivp`` integrates each control period with :func:`step_solve_ivp` instead (DOP853,
+adaptive, ``rtol = 1e-10``, ``atol = 1e-12``) on the Python loop: slow, for checking the
+fixed-step runs.
 """
 
 from __future__ import annotations
@@ -12,7 +15,10 @@ import numpy as np
 
 from . import _kernels as K
 
-METHODS = ("rk4", "semi_implicit_euler")
+METHODS = ("rk4", "semi_implicit_euler", "solve_ivp")
+#: method code of ``solve_ivp``: the compiled kernels leave the state alone (no step) and the
+#: Python loop integrates the period with :func:`step_solve_ivp`
+SOLVE_IVP = 2
 
 
 def method_code(name: str) -> int:

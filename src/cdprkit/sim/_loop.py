@@ -6,9 +6,9 @@ integrates the plant over ``[t_k, t_k + dt)`` under the held command). :func:`ru
 is the compiled loop; the Python loop in :mod:`cdprkit.sim.loop` calls the same two
 functions around a Python ``step``, so both give the same numbers.
 
-Record row (``1 + 3n + 8m + A`` columns): ``t | ref pose (n) | pose (n) | twist (n) |
-lengths | speeds | tensions | torques | motor angles | motor speeds | slack | command (m
-each) | aux (A)``.
+Record row (``1 + 4n + 8m + A`` columns): ``t | ref pose (n) | pose (n) | twist (n) | ref
+twist (n) | lengths | speeds | tensions | torques | motor angles | motor speeds | slack |
+command (m each) | aux (A)``.
 
 Status vector (``STATUS_SIZE + m``): ``[reason, k_stop, slack_onsets, slack_steps,
 tmax_steps, tmin_steps, nonfinite_cmd, rows] | previous slack flags (m)``.
@@ -26,6 +26,7 @@ from ..dynamics._kernels import (
     plant_setup,
     rhs_prepared_into,
     rhs_reuse_into,
+    twist_from_pose_rate,
 )
 
 STATUS_SIZE = 8
@@ -249,6 +250,8 @@ def post_step(k: int, row: int, t: float, dt: float, nsub: int, method: int, x: 
             r[1 + n + a] = x[a]
             r[1 + 2 * n + a] = x[n + a]
         b = 1 + 3 * n
+        twist_from_pose_rate(int(rob_p[0]), ref[0:n], ref[n:2 * n], r[b:b + n])
+        b += n
         for i in range(m):
             r[b + i] = pws[i]
             r[b + m + i] = pws[m + i]

@@ -22,7 +22,7 @@ import numpy as np
 
 from ..control.base import build_controller, meas_size, pack_robot
 from ..dynamics import _kernels as DK
-from ..dynamics.integrators import method_code
+from ..dynamics.integrators import SOLVE_IVP, method_code, step_solve_ivp
 from ..dynamics.plants import check_step, initial_state, plant_vector
 from ..errors import SimulationError
 from ..model import Robot, load_robot
@@ -112,7 +112,44 @@ def _wrench(sc: Scenario, n: int, times: np.ndarray) -> np.ndarray:
         if len(d.amplitude) != n:
             raise SimulationError(f"disturbance.amplitude needs {n} values")
         w += np.sin(2 * np.pi * d.frequency * times)[:, None] * np.asarray(d.amplitude)
+    if d.file is not None:
+        w += _wrench_table(d.file, n, times)
     return w
+
+
+def _wrench_table(path: str, n: int, times: np.ndarray) -> np.ndarray:
+    """The wrench (K, n) of the CSV ``disturbance.file`` at ``times``: header row, then
+    ``t`` (s, strictly increasing) and ``n`` wrench columns per row; linear between rows,
+    zero before the first and after the last row."""
+    import csv
+
+    where = f"disturbance.file {path}"
+    try:
+        with open(path, newline="") as fh:
+            rows = list(csv.reader(fh))
+    except (OSError, UnicodeDecodeError) as e:
+        raise SimulationError(f"{where}: cannot read it ({e})") from None
+    rows = [r for r in rows if any(c.strip() for c in r)]
+    if len(rows) < 2:
+        raise SimulationError(f"{where}: needs a header row and at least one row of values")
+    if len(rows[0]) != n + 1:
+        raise SimulationError(f"{where}: needs {n + 1} columns (t and {n} wrench components "
+                              f"in the robot's DOF order), the header has {len(rows[0])}")
+    table = np.empty((len(rows) - 1, n + 1))
+    for i, r in enumerate(rows[1:]):
+        if len(r) != n + 1:
+            raise SimulationError(f"{where}: row {i + 2} has {len(r)} values, expected {n + 1}")
+        try:
+            table[i] = [float(c) for c in r]
+        except ValueError:
+            raise SimulationError(f"{where}: row {i + 2} is not all numbers: {r}") from None
+    if not np.all(np.isfinite(table)):
+        raise SimulationError(f"{where}: contains non-finite values")
+    t = table[:, 0]
+    if np.any(np.diff(t) <= 0):
+        raise SimulationError(f"{where}: the times (first column) must strictly increase")
+    return np.stack([np.interp(times, t, table[:, 1 + a], left=0.0, right=0.0)
+                     for a in range(n)], axis=1)
 
 
 def _check_in_bounds(robot: Robot, refs: np.ndarray, q0: np.ndarray, dt: float,
@@ -162,7 +199,7 @@ def prepare(scenario: Scenario | dict[str, Any], robot: Robot | None = None,
     ctrl = controller if controller is not None else build_controller(sc.controller, robot)
     n, m = robot.n_dof, robot.n_cables
     dt = 1.0 / sc.control_rate
-    K = round(sc.duration * sc.control_rate) + 1
+    K = _periods(sc, n, m)
     times = np.arange(K) * dt
     refs = np.ascontiguousarray(_reference(sc, robot, times))
     q0 = np.asarray(sc.initial.pose, float) if sc.initial.pose is not None else refs[0, :n]
@@ -179,6 +216,10 @@ def prepare(scenario: Scenario | dict[str, Any], robot: Robot | None = None,
         DK.twist_acc_from_pose_into(robot.motion.code, q0, refs[0, n:2 * n].copy(),
                                     np.zeros(n), nu0, nud)
     kind = int(ctrl.kind)
+    if kind not in (DK.CMD_TENSION, DK.CMD_TORQUE, DK.CMD_MOTOR_ANGLE, DK.CMD_LENGTH):
+        raise SimulationError(f"controller kind {ctrl.kind!r} is not a command kind; use "
+                              "cdprkit.control.CommandKind (TENSION, TORQUE, MOTOR_ANGLE, "
+                              "LENGTH)")
     servo = kind in (DK.CMD_MOTOR_ANGLE, DK.CMD_LENGTH)
     if servo and sc.plant.model == "rigid":
         raise SimulationError("motor-angle and length commands need a winch plant "
@@ -193,7 +234,8 @@ def prepare(scenario: Scenario | dict[str, Any], robot: Robot | None = None,
         tensions_for_accel(q0, np.zeros(n), np.zeros(n), rob_p, np.zeros(wrench_ws_size(n, m)),
                            t0)
     x0 = initial_state(robot, sc.plant.model, servo, q0, nu0, t0)
-    nsub = check_step(robot, q0, sc.plant, dt, actuator=sc.actuator, servo=servo)
+    nsub = (1 if sc.plant.integrator == "solve_ivp"  # adaptive: no fixed step to check
+            else check_step(robot, q0, sc.plant, dt, actuator=sc.actuator, servo=servo))
     pc = plant_vector(sc.plant.model, kind, sc.actuator)
     scv = _sensor_vector(sc.sensors, robot)
     span = robot.upper - robot.lower
@@ -209,6 +251,29 @@ def prepare(scenario: Scenario | dict[str, Any], robot: Robot | None = None,
     return Prepared(sc, robot, ctrl, dt, K, nsub, method_code(sc.plant.integrator), x0,
                     cstate0, np.ascontiguousarray(ctrl.params, dtype=np.float64), rob_p, rob_c,
                     pc, scv, refs, wext, bounds, sc.sensors.seed, cols)
+
+
+#: the largest arrays a run may allocate up front (reference, disturbance, delay buffer)
+MAX_PREPARED_BYTES = 4 << 30
+
+
+def _periods(sc: Scenario, n: int, m: int) -> int:
+    """Control periods ``K = round(duration * rate) + 1`` of a scenario, refused (naming the
+    fields) when the reference, disturbance and delay arrays would not fit in
+    :data:`MAX_PREPARED_BYTES`."""
+    if not (math.isfinite(sc.duration) and math.isfinite(sc.control_rate)):
+        raise SimulationError("duration and control_rate must be finite numbers")
+    K = round(sc.duration * sc.control_rate) + 1
+    D = sc.sensors.delay_steps
+    need = 8 * (K * 4 * n + (D + 1) * meas_size(n, m))
+    if need > MAX_PREPARED_BYTES:
+        raise SimulationError(
+            f"duration = {sc.duration:g} s at control_rate = {sc.control_rate:g} Hz is "
+            f"{K:,} control periods: the run's reference and disturbance arrays would take "
+            f"{need / 2**30:.1f} GiB with sensors.delay_steps = {D} (limit "
+            f"{MAX_PREPARED_BYTES / 2**30:.0f} GiB); split it into shorter runs, lower the "
+            "rate or the delay")
+    return K
 
 
 def _seed_word(seed: int) -> int:
@@ -234,10 +299,15 @@ def _versions() -> tuple[str, str]:
     return cdpr_version, numba.__version__
 
 
-def _metadata(p: Prepared, status: np.ndarray, rows: int, interrupted: bool) -> dict[str, Any]:
+def _metadata(p: Prepared, status: np.ndarray, periods: int,
+              interrupted: bool) -> dict[str, Any]:
+    """Run metadata; ``periods`` the control periods simulated (recorded or not)."""
     cdpr_version, numba_version = _versions()
     reason = L.INTERRUPTED if interrupted else int(status[0])
-    t_end = (rows - 1) * p.dt if rows else 0.0
+    if reason in (L.OK, L.INTERRUPTED):  # the last period simulated
+        t_end = (periods - 1) * p.dt if periods else 0.0
+    else:  # the period whose state (or command) stopped the run
+        t_end = float(status[1] * p.dt)
     return {
         "scenario": p.scenario.model_dump(mode="json"),
         "robot": p.robot.name,
@@ -249,8 +319,7 @@ def _metadata(p: Prepared, status: np.ndarray, rows: int, interrupted: bool) -> 
         "events": {"slack_events": int(status[2]), "slack_cable_steps": int(status[3]),
                    "above_t_max_steps": int(status[4]), "below_t_min_steps": int(status[5])},
         "termination": {"reason": L.REASONS[reason], "completed": reason == L.OK,
-                        "time": float(status[1] * p.dt) if reason not in (L.OK,) else t_end,
-                        "steps": rows},
+                        "time": t_end, "steps": periods},
     }
 
 
@@ -258,7 +327,8 @@ def simulate(scenario: Scenario | dict[str, Any], *, robot: Robot | None = None,
              controller: Any = None, compiled: bool | None = None,
              chunk_steps: int = 20000,
              on_chunk: Callable[[np.ndarray, int], None] | None = None,
-             progress: Callable[[int, int], None] | None = None) -> Run:
+             progress: Callable[[int, int], None] | None = None,
+             on_interrupt: str = "raise") -> Run:
     """Run one closed-loop simulation.
 
     Parameters
@@ -274,6 +344,11 @@ def simulate(scenario: Scenario | dict[str, Any], *, robot: Robot | None = None,
     chunk_steps : int
         Control periods per chunk (rows streamed to ``on_chunk(rows, first_row)``).
     progress : callable(done, total), optional
+    on_interrupt : {"raise", "return"}
+        What Ctrl-C (KeyboardInterrupt) does: the rows of every finished chunk have been
+        passed to ``on_chunk`` either way; ``"raise"`` (default) then re-raises it, so a
+        script can be stopped; ``"return"`` returns the partial run with termination reason
+        ``interrupted`` (what ``cdpr simulate`` does, to finish its run directory).
 
     Returns
     -------
@@ -283,17 +358,25 @@ def simulate(scenario: Scenario | dict[str, Any], *, robot: Robot | None = None,
     """
     p = prepare(scenario, robot, controller)
     return run_prepared(p, compiled=compiled, chunk_steps=chunk_steps, on_chunk=on_chunk,
-                        progress=progress)
+                        progress=progress, on_interrupt=on_interrupt)
 
 
 def run_prepared(p: Prepared, *, compiled: bool | None = None, chunk_steps: int = 20000,
                  on_chunk: Callable[[np.ndarray, int], None] | None = None,
-                 progress: Callable[[int, int], None] | None = None) -> Run:
+                 progress: Callable[[int, int], None] | None = None,
+                 on_interrupt: str = "raise") -> Run:
+    """:func:`simulate` of a scenario already resolved by :func:`prepare` (same keywords)."""
+    if on_interrupt not in ("raise", "return"):
+        raise ValueError(f"on_interrupt must be 'raise' or 'return', got {on_interrupt!r}")
     ctrl = p.controller
     step = ctrl.step
-    use_c = _is_compiled(step) if compiled is None else compiled
+    ivp = p.method == SOLVE_IVP
+    use_c = (_is_compiled(step) and not ivp) if compiled is None else compiled
     if use_c and not _is_compiled(step):
         raise SimulationError("compiled=True needs a numba @njit controller step")
+    if use_c and ivp:
+        raise SimulationError("plant.integrator solve_ivp runs on the Python loop; drop "
+                              "compiled=True")
     n, m = p.robot.n_dof, p.robot.n_cables
     nm = meas_size(n, m)
     S = p.x0.shape[0]
@@ -332,13 +415,19 @@ def run_prepared(p: Prepared, *, compiled: bool | None = None, chunk_steps: int 
             interrupted = True
             code = L.INTERRUPTED
         rows = rec[:int(status[7])]
-        if rows.shape[0]:
-            parts.append(rows)
-            if on_chunk is not None:
-                on_chunk(rows, k0)
-        if progress is not None:
-            progress(k0 + rows.shape[0], p.K)
+        try:  # Ctrl-C while the caller stores the rows: the run ends without them
+            if rows.shape[0]:
+                if on_chunk is not None:
+                    on_chunk(rows, k0)
+                parts.append(rows)
+            if progress is not None:
+                progress(k0 + rows.shape[0], p.K)
+        except KeyboardInterrupt:
+            interrupted = True
+            code = L.INTERRUPTED
         k0 = k1
+    if interrupted and on_interrupt == "raise":
+        raise KeyboardInterrupt
     data = np.concatenate(parts) if parts else np.zeros((0, ncol))
     return Run(p.columns, data, _metadata(p, status, data.shape[0], interrupted))
 
@@ -350,6 +439,8 @@ def _python_steps(step: Callable[..., None], k0: int, k1: int, p: Prepared, x: n
                   status: np.ndarray) -> int:
     """The Python twin of :func:`cdprkit.sim._loop.run_steps` (same kernels, Python step)."""
     DK.plant_setup(p.rob_p, p.pc, pws)
+    ivp = p.method == SOLVE_IVP
+    m = p.robot.n_cables
     for k in range(k0, k1):
         code = L.pre_step(k, x, cmd_prev, p.wext[k], p.rob_p, p.rob_c, p.pc, p.sc, pws, iws,
                           mt, rng, mbuf, meas, p.bounds, status)
@@ -361,6 +452,8 @@ def _python_steps(step: Callable[..., None], k0: int, k1: int, p: Prepared, x: n
                            p.wext[k], p.rob_p, p.pc, pws, iws, mt, rec, status, True)
         if code != L.OK:
             return code
+        if ivp:  # post_step recorded but did not step; the period with scipy
+            x[:] = step_solve_ivp(x, p.dt, out[:m].copy(), p.wext[k], p.rob_p, p.pc)
     return L.OK
 
 
@@ -383,6 +476,9 @@ def simulate_batch(variants: Sequence[Scenario | dict[str, Any] | Prepared], *,
     step = p0.controller.step
     if not _is_compiled(step):
         raise SimulationError("simulate_batch needs controllers with a numba @njit step")
+    if p0.method == SOLVE_IVP:
+        raise SimulationError("plant.integrator solve_ivp runs one variant at a time "
+                              "(simulate); batches use rk4 or semi_implicit_euler")
     for q in preps[1:]:
         same = (q.controller.step is step and q.K == p0.K and q.dt == p0.dt
                 and q.nsub == p0.nsub and q.method == p0.method and q.x0.shape == p0.x0.shape
@@ -414,5 +510,6 @@ def simulate_batch(variants: Sequence[Scenario | dict[str, Any] | Prepared], *,
     out = []
     for j, q in enumerate(preps):
         nr = int(STATUS[j, 7])
-        out.append(Run(q.columns, REC[j, :nr].copy(), _metadata(q, STATUS[j], nr, False)))
+        periods = q.K if STATUS[j, 0] == L.OK else int(STATUS[j, 1])
+        out.append(Run(q.columns, REC[j, :nr].copy(), _metadata(q, STATUS[j], periods, False)))
     return out

@@ -11,7 +11,8 @@ import numpy as np
 def column_names(dof: tuple[str, ...], cables: tuple[str, ...],
                  aux: tuple[str, ...]) -> list[str]:
     """Column names of the record rows (see :mod:`cdprkit.sim._loop`)."""
-    cols = ["t"] + [f"{d}_ref" for d in dof] + list(dof) + [f"v_{d}" for d in dof]
+    cols = (["t"] + [f"{d}_ref" for d in dof] + list(dof) + [f"v_{d}" for d in dof]
+            + [f"v_{d}_ref" for d in dof])
     for pre in ("length", "speed", "tension", "torque", "motor_angle", "motor_speed", "slack",
                 "cmd"):
         cols += [f"{pre}_{c}" for c in cables]
@@ -27,7 +28,8 @@ class Run:
     ----------
     columns : list of str
         Signal names: ``t`` (s), ``<dof>_ref`` and ``<dof>`` (pose; m, rad), ``v_<dof>``
-        (twist of the platform origin, world frame), per cable ``length_``, ``speed_``,
+        and ``v_<dof>_ref`` (twist of the platform origin, world frame, and the reference's
+        twist ``G(q_ref) q_dot_ref``; m/s, rad/s), per cable ``length_``, ``speed_``,
         ``tension_``, ``torque_`` (motor, N m, positive reels in), ``motor_angle_``,
         ``motor_speed_``, ``slack_`` (0/1), ``cmd_`` (the command), and ``ctrl_<aux>``.
     data : ndarray (K, len(columns))

@@ -11,37 +11,117 @@ All values SI (angles in rad). Example::
     controller: {type: cartesian_pd, kp: 400, kd: 40}
     trajectory: {type: circle, radius: 0.05, period: 2.0}
     disturbance: {wrench: [0.0, 0.0], start: 0.5, stop: 1.0}
-    sensors: {noise: {pose: 1e-5}, quantize_encoders: false, delay_steps: 0, seed: 1}
-    model_errors: {mass_scale: 1.0, anchor_std: 0.0, seed: 0}
+    sensors: {noise: {pose: 1e-5}, quantize_encoders: false, delay_steps: 0}
+    model_errors: {mass_scale: 1.0, anchor_std: 0.0}
+    seed: 1                        # default of sensors.seed and model_errors.seed
+
+Every number must be finite (``.nan`` and ``.inf`` are refused, naming the field), except
+``disturbance.stop``, whose default ``.inf`` means "never stops".
 """
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Any
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from ..dynamics.plants import ActuatorConfig, PlantConfig
 from ..errors import ConfigError
 from ..model.loading import read_yaml, validate_model
+from ..model.spec import field_error
 
 SCHEMA_VERSION = 1
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+
+
+def _first_non_finite(value: Any, loc: tuple[str | int, ...] = ()
+                      ) -> tuple[tuple[str | int, ...], Any] | None:
+    """Location and value of the first non-finite number in a nested mapping / sequence.
+
+    Parameters
+    ----------
+    value : Any
+        A number, mapping, list, tuple or array (other values are skipped).
+    loc : tuple
+        The location of ``value`` (keys and indices).
+
+    Returns
+    -------
+    tuple or None
+        ``(location, number)``, or ``None`` when every number is finite.
+    """
+    if isinstance(value, bool | np.bool_):
+        return None
+    if isinstance(value, float | np.floating | complex | np.complexfloating):
+        return None if np.isfinite(value) else (loc, value)
+    if isinstance(value, np.ndarray):
+        if value.dtype.kind not in "fc":
+            return None
+        bad = np.argwhere(~np.isfinite(value))
+        if bad.size == 0:
+            return None
+        idx = tuple(int(i) for i in bad[0])
+        return loc + idx, value[idx].item()
+    if isinstance(value, dict):
+        items = value.items()
+    elif isinstance(value, list | tuple):
+        items = enumerate(value)
+    else:
+        return None
+    for k, v in items:
+        found = _first_non_finite(v, (*loc, k))
+        if found is not None:
+            return found
+    return None
+
+
+def _refuse_non_finite(value: dict[str, Any] | None) -> None:
+    """Raise a validation error at the first non-finite number inside a free mapping."""
+    found = _first_non_finite(value)
+    if found is not None:
+        loc, v = found
+        raise field_error(loc, f"must be a finite number (got {v!r})")
 
 
 class Disturbance(_Strict):
-    """External wrench (N, N m; world frame; gravity excluded) on the platform:
-    ``wrench`` during ``[start, stop)`` plus ``amplitude sin(2 pi frequency t)``."""
+    """External wrench (N, N m; world frame; gravity excluded) on the platform, the sum of:
+
+    * ``wrench`` during ``[start, stop)`` (``stop`` > ``start``; default ``.inf``: never
+      stops);
+    * ``amplitude sin(2 pi frequency t)``;
+    * the table of ``file``: a CSV file with a header row, first column ``t`` (s, strictly
+      increasing), then one column per DOF in the robot's DOF order (``t,fx,fy`` for a planar
+      point mass), interpolated linearly in time and zero before the first and after the last
+      row; a relative path is relative to the scenario file (:func:`load_scenario`).
+    """
 
     wrench: list[float] | None = None
     start: float = 0.0
-    stop: float = float("inf")
+    stop: float = Field(math.inf, allow_inf_nan=True, description="s; .inf: never stops")
     amplitude: list[float] | None = None
     frequency: float = Field(1.0, gt=0)
+    file: str | None = Field(None, min_length=1,
+                             description="CSV of the wrench over time (t, one column per DOF)")
+
+    @field_validator("stop")
+    @classmethod
+    def _stop(cls, v: float) -> float:
+        if math.isnan(v) or v == -math.inf:
+            raise ValueError("must be a finite time (s) or .inf (never stops)")
+        return v
+
+    @model_validator(mode="after")
+    def _window(self) -> Disturbance:
+        if self.stop <= self.start:
+            raise field_error(("stop",), f"must be greater than disturbance.start = "
+                              f"{self.start:g} s (got {self.stop:g})")
+        return self
 
 
 class Noise(_Strict):
@@ -65,7 +145,7 @@ class Sensors(_Strict):
     quantize_encoders: bool = False
     lengths_from_encoders: bool = False
     delay_steps: int = Field(0, ge=0)
-    seed: int = 0
+    seed: int = Field(0, ge=0, description="noise seed; default: the scenario's seed")
 
 
 class ModelErrors(_Strict):
@@ -75,7 +155,7 @@ class ModelErrors(_Strict):
     inertia_scale: float = Field(1.0, gt=0)
     anchor_std: float = Field(0.0, ge=0, description="m, Gaussian per anchor coordinate")
     anchor_scale: float = Field(1.0, gt=0, description="scale of the anchor coordinates")
-    seed: int = 0
+    seed: int = Field(0, ge=0, description="anchor-error seed; default: the scenario's seed")
 
 
 class Initial(_Strict):
@@ -92,7 +172,11 @@ class Stop(_Strict):
 
 
 class Scenario(_Strict):
-    """A closed-loop simulation scenario (``cdpr simulate SCENARIO.yaml``)."""
+    """A closed-loop simulation scenario (``cdpr simulate SCENARIO.yaml``).
+
+    ``seed`` is the default of ``sensors.seed`` (measurement noise) and
+    ``model_errors.seed`` (anchor errors): a seed given in those sections wins.
+    """
 
     schema_version: int = SCHEMA_VERSION
     name: str = "scenario"
@@ -108,7 +192,7 @@ class Scenario(_Strict):
     sensors: Sensors = Field(default_factory=Sensors)
     model_errors: ModelErrors = Field(default_factory=ModelErrors)
     stop: Stop = Field(default_factory=Stop)
-    seed: int = 0
+    seed: int = Field(0, ge=0, description="default of sensors.seed and model_errors.seed")
 
     @field_validator("schema_version")
     @classmethod
@@ -123,7 +207,23 @@ class Scenario(_Strict):
     def _ctrl(cls, v: dict[str, Any]) -> dict[str, Any]:
         if "type" not in v:
             raise ValueError("needs a `type` (see docs/controllers.md)")
+        _refuse_non_finite(v)
         return v
+
+    @field_validator("trajectory")
+    @classmethod
+    def _traj(cls, v: dict[str, Any] | None) -> dict[str, Any] | None:
+        _refuse_non_finite(v)
+        return v
+
+    @model_validator(mode="after")
+    def _seeds(self) -> Scenario:
+        # the top-level seed is the default of the per-section seeds not given explicitly
+        if "seed" not in self.sensors.model_fields_set:
+            self.sensors = self.sensors.model_copy(update={"seed": self.seed})
+        if "seed" not in self.model_errors.model_fields_set:
+            self.model_errors = self.model_errors.model_copy(update={"seed": self.seed})
+        return self
 
 
 def set_dotted(data: dict[str, Any], key: str, value: Any) -> None:
@@ -156,7 +256,22 @@ def parse_overrides(items: list[str]) -> list[tuple[str, Any]]:
 
 
 def load_scenario(path: str | Path, overrides: list[str] | None = None) -> Scenario:
-    """Read, override and validate a scenario file (errors name the file and field path)."""
+    """Read, override and validate a scenario file (errors name the file and field path).
+
+    Parameters
+    ----------
+    path : str or Path
+        The scenario YAML file.
+    overrides : list of str, optional
+        ``dotted.key=value`` items (values parsed as YAML), applied before validation.
+
+    Returns
+    -------
+    Scenario
+        With a relative ``robot`` path (``*.yaml``) and a relative ``disturbance.file``
+        resolved against the scenario file's folder (also when set by an override); a
+        ``disturbance.file`` that does not exist is refused.
+    """
     path = Path(path)
     data = read_yaml(path)
     if not isinstance(data, dict):
@@ -166,8 +281,30 @@ def load_scenario(path: str | Path, overrides: list[str] | None = None) -> Scena
     rob = data.get("robot")
     if isinstance(rob, str) and rob.endswith((".yaml", ".yml")) and not Path(rob).is_absolute():
         data["robot"] = str((path.parent / rob).resolve())
+    dist = data.get("disturbance")
+    f = dist.get("file") if isinstance(dist, dict) else None
+    if isinstance(f, str) and f:
+        if not Path(f).is_absolute():
+            dist["file"] = f = str((path.parent / f).resolve())
+        if not Path(f).is_file():
+            raise ConfigError(f"{path}: disturbance.file: file not found: {f} (a relative "
+                              "path is relative to the scenario file)")
     return validate_model(Scenario, data, str(path))
 
 
 def scenario_from_dict(data: dict[str, Any], source: str = "scenario") -> Scenario:
+    """Validate a scenario given as a mapping (errors name ``source`` and the field path).
+
+    Parameters
+    ----------
+    data : dict
+        The scenario's fields; relative paths (``robot``, ``disturbance.file``) are relative
+        to the working directory.
+    source : str
+        What the errors call the scenario.
+
+    Returns
+    -------
+    Scenario
+    """
     return validate_model(Scenario, data, source)
