@@ -333,3 +333,17 @@ def test_disturbance_table_from_csv(tmp_path):
         f.write_text(text)
         with pytest.raises(SimulationError, match=msg):
             prepare(_sc(disturbance={"file": str(f)}))
+
+
+def test_first_measurement_sees_the_holding_command():
+    """At k = 0 the measurement is taken under the command held "before" t = 0: the static
+    tensions of the initial pose (not a zero command), so a robot held at rest shows no
+    start-up jump in its measured tensions; servo setpoints hold the current motor angles."""
+    sc = _sc(controller={"type": "feedforward"}, trajectory=None, duration=0.05)
+    run = simulate(sc)
+    T = run.signals("tension_")
+    assert T[0].min() > 1.0  # not the zero-command tensions of the winch alone
+    np.testing.assert_allclose(T[0], T[-1], rtol=1e-9)
+    torque = simulate(_sc(controller={"type": "computed_torque"}, trajectory=None,
+                          duration=0.05)).signals("tension_")
+    np.testing.assert_allclose(torque[0], T[0], rtol=1e-6)

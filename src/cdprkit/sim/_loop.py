@@ -271,7 +271,7 @@ def post_step(k: int, row: int, t: float, dt: float, nsub: int, method: int, x: 
 _RUN_SIG = _I(STEP_TYPE, _I, _I, _F, _I, _I, _I, _A1, _A1, _A1, _A1, _A1, _A1, _A1, _A2, _A2,
               _A1, _A1, _A1, _A1, _A2, _U1, _A1, _A1, _A1, _A2, _A2, _A1)
 _BATCH_SIG = types.void(STEP_TYPE, _I, _F, _I, _I, _I, _A2, _A2, _A2, _A2, _A2, _A1, _A2, _A2,
-                        _A3, _U1, _A2, _I, _I, _I, _I, _A3, _A2)
+                        _A3, _A2, _U1, _A2, _I, _I, _I, _I, _A3, _A2)
 
 
 def _run_steps(step, k0: int, k1: int, dt: float, nsub: int, method: int, rec_every: int,
@@ -338,15 +338,17 @@ def _variant_scratch(D: int, S: int, n_meas: int, n_out: int, cws_size: int, pws
 
 @njit(cache=True, parallel=True, error_model="numpy")
 def run_batch(step, K: int, dt: float, nsub: int, method: int, rec_every: int, X, CS, P,
-              ROBP, ROBC, pc, SC, refs, WEXT, RNG, bounds, n_meas: int, n_out: int,
+              ROBP, ROBC, pc, SC, refs, WEXT, CMD0, RNG, bounds, n_meas: int, n_out: int,
               cws_size: int, pws_size: int, REC, STATUS) -> None:
-    """``N`` independent runs in parallel (variant ``j`` = row ``j`` of every batched input);
-    scratch allocated once per variant. ``step`` as in :data:`run_steps`."""
+    """``N`` independent runs in parallel (variant ``j`` = row ``j`` of every batched input;
+    ``CMD0`` (N, m) the commands held before ``t = 0``); scratch allocated once per variant.
+    ``step`` as in :data:`run_steps`."""
     N = X.shape[0]
     S = X.shape[1]
     for j in prange(N):
         cmd_prev, out, mt, meas, mbuf, cws, pws, iws = _variant_scratch(
             int(SC[j, 9]), S, n_meas, n_out, cws_size, pws_size)
+        cmd_prev[:CMD0.shape[1]] = CMD0[j]
         rng = RNG[j:j + 1]
         run_steps(step, 0, K, dt, nsub, method, rec_every, X[j], CS[j], P[j], ROBP[j],
                   ROBC[j], pc, SC[j], refs, WEXT[j], cmd_prev, out, mt, meas, mbuf, rng, cws,
@@ -355,14 +357,16 @@ def run_batch(step, K: int, dt: float, nsub: int, method: int, rec_every: int, X
 
 @njit(parallel=True, error_model="numpy")
 def run_batch_specialised(step, K: int, dt: float, nsub: int, method: int, rec_every: int, X,
-                          CS, P, ROBP, ROBC, pc, SC, refs, WEXT, RNG, bounds, n_meas: int,
-                          n_out: int, cws_size: int, pws_size: int, REC, STATUS) -> None:
+                          CS, P, ROBP, ROBC, pc, SC, refs, WEXT, CMD0, RNG, bounds,
+                          n_meas: int, n_out: int, cws_size: int, pws_size: int, REC,
+                          STATUS) -> None:
     """:func:`run_batch` specialised on the step (see :data:`run_steps_specialised`)."""
     N = X.shape[0]
     S = X.shape[1]
     for j in prange(N):
         cmd_prev, out, mt, meas, mbuf, cws, pws, iws = _variant_scratch(
             int(SC[j, 9]), S, n_meas, n_out, cws_size, pws_size)
+        cmd_prev[:CMD0.shape[1]] = CMD0[j]
         rng = RNG[j:j + 1]
         run_steps_specialised(step, 0, K, dt, nsub, method, rec_every, X[j], CS[j], P[j],
                               ROBP[j], ROBC[j], pc, SC[j], refs, WEXT[j], cmd_prev, out, mt,

@@ -54,6 +54,7 @@ class Prepared:
     bounds: np.ndarray
     seed: int
     columns: list[str]
+    cmd0: np.ndarray  # (m,) the command held before t = 0 (:func:`_holding_command`)
 
     @property
     def n_out(self) -> int:
@@ -226,14 +227,13 @@ def prepare(scenario: Scenario | dict[str, Any], robot: Robot | None = None,
                               "(plant.model: rigid_winch or elastic)")
     rob_p = pack_robot(robot)
     rob_c = _perturbed(rob_p, robot, sc.model_errors)
-    t0 = None
-    if sc.plant.model == "elastic":
-        from ..control.feedforward import tensions_for_accel, wrench_ws_size
+    from ..control.feedforward import tensions_for_accel, wrench_ws_size
 
-        t0 = np.zeros(m)
-        tensions_for_accel(q0, np.zeros(n), np.zeros(n), rob_p, np.zeros(wrench_ws_size(n, m)),
-                           t0)
-    x0 = initial_state(robot, sc.plant.model, servo, q0, nu0, t0)
+    t_hold = np.zeros(m)  # the static tensions at the initial pose (improved closed form)
+    tensions_for_accel(q0, np.zeros(n), np.zeros(n), rob_p, np.zeros(wrench_ws_size(n, m)),
+                       t_hold)
+    x0 = initial_state(robot, sc.plant.model, servo, q0, nu0,
+                       t_hold if sc.plant.model == "elastic" else None)
     nsub = (1 if sc.plant.integrator == "solve_ivp"  # adaptive: no fixed step to check
             else check_step(robot, q0, sc.plant, dt, actuator=sc.actuator, servo=servo))
     pc = plant_vector(sc.plant.model, kind, sc.actuator)
@@ -242,15 +242,37 @@ def prepare(scenario: Scenario | dict[str, Any], robot: Robot | None = None,
     marg = sc.stop.bounds_margin * span
     bounds = np.ascontiguousarray(np.stack([robot.lower - marg, robot.upper + marg]))
     wext = np.ascontiguousarray(_wrench(sc, n, times))
+    cmd0 = _holding_command(robot, kind, sc.plant.model, x0, t_hold)
     # initial controller state from the noise-free measurement at t = 0
     mt = np.zeros(meas_size(n, m))
-    L.true_signals(x0, np.zeros(m), wext[0], rob_p, pc, np.zeros(DK.plant_ws_size(n, m)),
+    L.true_signals(x0, cmd0, wext[0], rob_p, pc, np.zeros(DK.plant_ws_size(n, m)),
                    np.zeros_like(x0), mt)
     cstate0 = np.ascontiguousarray(ctrl.initial_state(mt, refs[0]), dtype=np.float64)
     cols = column_names(robot.dof_names, robot.cable_names, tuple(ctrl.aux_names))
     return Prepared(sc, robot, ctrl, dt, K, nsub, method_code(sc.plant.integrator), x0,
                     cstate0, np.ascontiguousarray(ctrl.params, dtype=np.float64), rob_p, rob_c,
-                    pc, scv, refs, wext, bounds, sc.sensors.seed, cols)
+                    pc, scv, refs, wext, bounds, sc.sensors.seed, cols, cmd0)
+
+
+def _holding_command(robot: Robot, kind: int, plant: str, x0: np.ndarray,
+                     t_hold: np.ndarray) -> np.ndarray:
+    """The command (m,) "before" ``t = 0``, which the measurement at ``k = 0`` sees: the
+    static tensions ``t_hold`` (N) at the initial pose (tension commands), the motor torques
+    that produce them ``r t / g`` (torque commands), or the current motor angles / cable
+    lengths (servo setpoints: the servo holds)."""
+    n, m = robot.n_dof, robot.n_cables
+    r, g, Lh = robot.drum_radius, robot.gear_ratio, robot.home_lengths
+    if kind == DK.CMD_TENSION:
+        return t_hold.copy()
+    if kind == DK.CMD_TORQUE:
+        return r * t_hold / g
+    if plant == "elastic":
+        theta = x0[2 * n:2 * n + m]  # drum angles: the unstretched length L0 = Lh + r theta
+    else:
+        from ..kinematics import ik
+
+        theta = (ik(robot, x0[:n], check_bounds=False).lengths - Lh) / r
+    return g * theta if kind == DK.CMD_MOTOR_ANGLE else Lh + r * theta
 
 
 #: the largest arrays a run may allocate up front (reference, disturbance, delay buffer)
@@ -383,6 +405,7 @@ def run_prepared(p: Prepared, *, compiled: bool | None = None, chunk_steps: int 
     x = p.x0.copy()
     cst = p.cstate0.copy()
     cmd_prev = np.zeros(p.n_out)
+    cmd_prev[:m] = p.cmd0
     out = np.zeros(p.n_out)
     mt = np.zeros(nm)
     meas = np.zeros(nm)
@@ -502,11 +525,11 @@ def simulate_batch(variants: Sequence[Scenario | dict[str, Any] | Prepared], *,
     RNG = np.array([_seed_word(q.seed) for q in preps], dtype=np.uint64)
     X = stack("x0")
     batch_fn = L.run_batch if L.step_pointer_ok(step, batch=True) else L.run_batch_specialised
+    n = p0.robot.n_dof
     batch_fn(step, p0.K, p0.dt, p0.nsub, p0.method, record_every, X, stack("cstate0"),
              stack("params"), stack("rob_p"), stack("rob_c"), p0.pc, SC, p0.refs,
-                stack("wext"), RNG, p0.bounds, meas_size(p0.robot.n_dof, m), p0.n_out,
-                max(int(p0.controller.workspace_size), 1), DK.plant_ws_size(p0.robot.n_dof, m),
-                REC, STATUS)
+             stack("wext"), stack("cmd0"), RNG, p0.bounds, meas_size(n, m), p0.n_out,
+             max(int(p0.controller.workspace_size), 1), DK.plant_ws_size(n, m), REC, STATUS)
     out = []
     for j, q in enumerate(preps):
         nr = int(STATUS[j, 7])
