@@ -40,7 +40,7 @@ class CartesianPDConfig(ControllerConfig):
     feedforward: bool = True
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def cartesian_pd_step(t, dt, meas, ref, params, state, rob, ws, out):
     """PD on the pose error + inverse dynamics + ICF; aux ``[icf_status, |e|]``."""
     meas, ref, params, state = borrow(meas), borrow(ref), borrow(params), borrow(state)

@@ -61,7 +61,7 @@ class CartesianPIDConfig(ControllerConfig):
     tracking_time: float | None = Field(None, gt=0)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def cartesian_pid_step(t, dt, meas, ref, params, state, rob, ws, out):
     """Eq. (1) + model + ICF with anti-windup; aux ``[icf_status, |e|, |Ki z|_max]``.
 

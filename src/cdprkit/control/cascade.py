@@ -167,7 +167,7 @@ class CascadeConfig(ControllerConfig):
     u_max: float | list[float] | None = None
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def cascade_step(t, dt, meas, ref, params, state, rob, ws, out):
     """Eqs. (10)-(12); aux ``[icf_status, |e|, min tau_d]``.
 

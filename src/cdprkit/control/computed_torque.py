@@ -145,7 +145,7 @@ class ComputedTorqueConfig(ControllerConfig):
     velocity_products: bool = Field(True, description="include h(q, nu) beyond gravity")
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def computed_torque_step(t, dt, meas, ref, params, state, rob, ws, out):
     """Eq. (1) + model inversion (2); aux ``[icf_status, |e|]``."""
     n = rob_n(rob)

@@ -90,7 +90,7 @@ def tensions_for_accel(q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, rob: np.n
     return saturated_icf(W, f, rob_cable(rob, 4), rob_cable(rob, 5), t, iw)
 
 
-@njit(cache=True, error_model="numpy")  # L = 0: u = NaN as in the general IK, no raise
+@njit(cache=True, inline="always", error_model="numpy")  # L = 0: u = NaN, no raise
 def point_tensions_for_accel(q: np.ndarray, qdd: np.ndarray, rob: np.ndarray, ws: np.ndarray,
                              t: np.ndarray) -> int:
     """:func:`tensions_for_accel` of a translating platform with point exits (motion codes 0
@@ -130,7 +130,7 @@ def point_tensions_for_accel(q: np.ndarray, qdd: np.ndarray, rob: np.ndarray, ws
     return saturated_icf(W, f, rob_cable(rob, 4), rob_cable(rob, 5), t, iw)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def feedforward_step(t, dt, meas, ref, params, state, rob, ws, out):
     """Tensions from the reference's inverse dynamics; aux: ``[icf_status]``."""
     meas, ref, params, state = borrow(meas), borrow(ref), borrow(params), borrow(state)

@@ -168,7 +168,7 @@ class JointPIDConfig(ControllerConfig):
     tracking_time: float | None = Field(None, gt=0)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def joint_pid_step(t, dt, meas, ref, params, state, rob, ws, out):
     """Eqs. (1)-(2); aux ``[max |e| (rad), integral_max]`` (+ ``icf_status`` with model ff).
 

@@ -83,7 +83,7 @@ def smc_switch(s: float, phi: float) -> float:
     return 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def smc_step(t, dt, meas, ref, params, state, rob, ws, out):
     """Surface, reaching law, equivalent control; aux ``[icf_status, s_<dof>...]``.
 

@@ -78,7 +78,7 @@ class WaveConfig(ControllerConfig):
     u_max: float | list[float] | None = None
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def wave_step(t, dt, meas, ref, params, state, rob, ws, out):
     """Eqs. (13)-(17); aux ``[icf_status, |e|, max |L_tau|]``.
 

@@ -154,7 +154,7 @@ def icf_workspace_size(n: int, m: int) -> int:
     return n * n + 3 * n + 2 * m
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy")
 def _closed_form_core(W: np.ndarray, f: np.ndarray, t_min: np.ndarray, t_max: np.ndarray,
                       t: np.ndarray, ws: np.ndarray, max_clamps: int) -> int:
     n, m = W.shape
