@@ -20,7 +20,8 @@ from cdprkit.model import load_robot
 STEPS = 1000
 
 
-@njit(cache=True)
+@njit  # not cached: numba's disk cache mishandles dispatcher arguments (a stale index
+# entry after the step is recompiled raises on save)
 def _loop(step, N, meas, ref, params, state, rob, ws, out):
     for k in range(N):
         step(k * 1e-3, 1e-3, meas, ref, params, state, rob, ws, out)

@@ -238,3 +238,18 @@ def test_dynamics_twist_in_degrees(capsys):
     data = run_json(capsys, "dynamics", "cogiro", "--pose", "0,0,2,0,0,0",
                     "--twist", "0,0,0,0,0,90", "--tensions", ",".join(["500"] * 8))
     assert data["twist"][5] == pytest.approx(np.pi / 2)
+
+
+def test_atomic_files_get_the_permissions_of_open(tmp_path):
+    """``write_atomic`` goes through ``mkstemp`` (mode 0600); the result gets 0666 minus the
+    umask like any file ``open()`` creates (the Parquet parts, the CSV)."""
+    import os
+
+    from cdprkit.io.files import write_atomic
+
+    mask = os.umask(0)
+    os.umask(mask)
+    f = write_atomic(tmp_path / "a.json", "{}")
+    plain = tmp_path / "b.json"
+    plain.write_text("{}")
+    assert (f.stat().st_mode & 0o777) == (plain.stat().st_mode & 0o777) == (0o666 & ~mask)

@@ -110,3 +110,19 @@ def test_batch_equals_loop_in_the_simulator() -> None:
                            scenario=sc)
     assert rep.passed, str(rep)
     assert any(r.name == "sim_batch" and r.passed for r in rep.results)
+
+
+def test_joint_servo_setpoints_keep_elastic_cables_taut():
+    """Servo mode reels in the stretch of the pretension (eq. 3 of joint_pid): on elastic
+    cables the rehab robot then never goes slack; with ``feedforward: none`` the setpoints are
+    the geometric lengths and the cables go slack much of the time."""
+    from pathlib import Path
+
+    from cdprkit.sim import load_scenario, simulate
+
+    ex = Path(__file__).resolve().parents[1] / "examples" / "rehab1r2t_joint_pid_infinity.yaml"
+    run = simulate(load_scenario(ex, ["duration=2"]))
+    assert run.events["slack_cable_steps"] == 0
+    assert run.signals("tension_")[200:].min() > 3.0  # near the 7 N pretension
+    loose = simulate(load_scenario(ex, ["duration=2", "controller.feedforward=none"]))
+    assert loose.signals("slack_").mean() > 0.2

@@ -25,8 +25,15 @@ default to the torques of the tension limits, ``[r t_min / g, r t_max / g]``. An
 saturation) or ``back_calculation`` (``z += dt (e - (tau_cmd - tau) / (Ki Tt))``, note the
 sign of (2)), Astrom & Hagglund, *Advanced PID Control*, 2006, sec. 3.5.
 
-``output: servo`` (command kind MOTOR_ANGLE): the setpoints ``clip(theta_ref, angle_min,
-angle_max)`` for the position servo in the motor (seed 002: the Dynamixel's own PID closes the
+``output: servo`` (command kind MOTOR_ANGLE): the setpoints ``clip(theta_sp, angle_min,
+angle_max)`` for the position servo in the motor, with (unless ``feedforward: none``) the
+stretch of the pretension ``t_pre`` reeled in, so that elastic cables stay taut instead of
+ending at their unstretched length with zero tension::
+
+    theta_sp = theta_ref - g L(q_ref) t_pre / ((EA + t_pre) r)                           (3)
+
+(the unstretched length holding ``t_pre`` at length ``L`` is ``EA L / (EA + t_pre)``; no
+offset for a cable without stiffness data). Seed 002: the Dynamixel's own PID closes the
 loop; the simulator's servo model takes its gains from the scenario's ``actuator:`` section,
 which :meth:`JointPID.servo_actuator` fills from this config, and
 :func:`dynamixel_gains_to_si` converts the seed's control-table gains Kp = 240, Ki = 48.83,
@@ -195,8 +202,15 @@ def joint_pid_step(t, dt, meas, ref, params, state, rob, ws, out):
         emax = max(emax, abs(th[i] - ang[i]))
     out[m] = emax
     if servo:
+        rd = rob_cable(rob, 0)
+        gr = rob_cable(rob, 3)
+        ea = rob_cable(rob, 7)
         for i in range(m):
-            out[i] = clip(th[i], params[6 * m + i], params[7 * m + i])
+            sp = th[i]
+            if ffm != 0 and ea[i] > 0.0:  # reel in the stretch of the pretension, eq. (3)
+                tp = gr[i] * params[3 * m + i] / rd[i]
+                sp -= gr[i] * L[i] * tp / ((ea[i] + tp) * rd[i])
+            out[i] = clip(sp, params[6 * m + i], params[7 * m + i])
         out[m + 1] = 0.0
         out[m + 2] = 0.0
         return

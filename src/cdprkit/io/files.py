@@ -39,6 +39,15 @@ def to_jsonable(obj: Any) -> Any:
     return obj
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+_UMASK = _umask()
+
+
 def write_atomic(path: str | os.PathLike[str],
                  data: bytes | str | Callable[[IO[bytes]], Any]) -> Path:
     """Write ``data`` to ``path`` atomically, creating missing parent folders.
@@ -67,6 +76,7 @@ def write_atomic(path: str | os.PathLike[str],
                 data(fh)
             else:
                 fh.write(data.encode() if isinstance(data, str) else data)
+        os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; as open() would: 0666 - umask
         os.replace(tmp, target)
     except BaseException:
         if os.path.exists(tmp):
