@@ -149,3 +149,18 @@ def run_error(capsys, *args: str) -> str:
     assert code == 2, captured
     assert "Traceback" not in captured.err + captured.out
     return " ".join((captured.err + captured.out).split())
+
+
+def wide_planar4_file(folder, name: str = "t_wide"):
+    """planar4 with bounds +-0.4 m (wide enough to put an attachment on its anchor), written
+    to ``folder/<name>.yaml``; returns ``(path, robot)``."""
+    import yaml
+
+    from cdprkit.model import load_robot
+
+    d = load_robot("planar4").spec.model_dump(mode="json")
+    d["name"] = name
+    d["workspace"] = {"lower": [-0.4, -0.4], "upper": [0.4, 0.4]}
+    path = folder / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(d))
+    return path, load_robot(str(path))

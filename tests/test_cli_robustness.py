@@ -10,7 +10,7 @@ import pytest
 
 from cdprkit.cli import main
 from cdprkit.io.runs import read_run_dir
-from conftest import run_error, run_json
+from conftest import run_error, run_json, wide_planar4_file
 
 ROOT = Path(__file__).resolve().parents[1]
 CIRCLE = str(ROOT / "examples" / "planar4_pd_circle.yaml")
@@ -201,15 +201,7 @@ def test_dynamics_refuses_poses_outside_the_bounds_like_ik(capsys):
 
 
 def test_dynamics_refuses_a_zero_length_cable(capsys, tmp_path):
-    yaml = pytest.importorskip("yaml")
-    from cdprkit.model import load_robot
-
-    d = load_robot("planar4").spec.model_dump(mode="json")
-    d["name"] = "t_wide"
-    d["workspace"] = {"lower": [-0.4, -0.4], "upper": [0.4, 0.4]}
-    path = tmp_path / "wide.yaml"
-    path.write_text(yaml.safe_dump(d))
-    r = load_robot(str(path))
+    path, r = wide_planar4_file(tmp_path)
     a = r.anchors[2, :2] - r.attachments[2, :2]  # c3's attachment on its anchor
     msg = run_error(capsys, "dynamics", str(path), "--pose", f"{float(a[0])!r},{float(a[1])!r}",
                     "--tensions", "1,1,1,1", "--json")

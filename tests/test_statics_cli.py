@@ -8,7 +8,7 @@ import pytest
 from cdprkit.cli import main
 from cdprkit.kinematics import structure_matrix
 from cdprkit.model import library_names, load_robot
-from conftest import run_error, run_json
+from conftest import run_error, run_json, wide_planar4_file
 
 LIB = library_names()
 
@@ -120,13 +120,7 @@ def test_workspace_bad_input(capsys, args, message) -> None:
 
 
 def test_singular_pose_is_a_clear_error(capsys, tmp_path) -> None:
-    yaml = pytest.importorskip("yaml")
-    d = load_robot("planar4").spec.model_dump(mode="json")
-    d["name"] = "t_singular"
-    d["workspace"] = {"lower": [-0.4, -0.4], "upper": [0.4, 0.4]}
-    path = tmp_path / "singular.yaml"
-    path.write_text(yaml.safe_dump(d))
-    r = load_robot(str(path))
+    path, r = wide_planar4_file(tmp_path, "t_singular")
     a = r.anchors[0, :2] - r.attachments[0, :2]  # attachment on its anchor
     msg = run_error(capsys, "tensions", str(path), "--pose", f"{float(a[0])!r},{float(a[1])!r}")
     assert "singular" in msg

@@ -278,6 +278,15 @@ def pose_rate_from_twist(motion: int, q: np.ndarray, nu: np.ndarray, qd: np.ndar
 
 
 @_kernel_inline
+def _euler_rate_map(ca: float, sa: float, cb: float, sb: float, ad: float, bd: float,
+                    gd: float):
+    """The angular part of ``G(q) q_dot`` for Z-Y-X Euler angles (alpha about z, beta about y,
+    gamma about x; ``ca = cos alpha`` ...): the angular velocity of the Euler rates
+    ``(ad, bd, gd)``, world frame."""
+    return -sa * bd + ca * cb * gd, ca * bd + sa * cb * gd, ad - sb * gd
+
+
+@_kernel_inline
 def twist_from_pose_rate(motion: int, q: np.ndarray, qd: np.ndarray, nu: np.ndarray) -> None:
     """Twist ``nu = G(q) q_dot`` (n,) of the pose rate ``q_dot`` (the velocity part of
     :func:`twist_acc_from_pose_into`; Z-Y-X Euler rates to the angular velocity for the 6-DOF
@@ -288,10 +297,7 @@ def twist_from_pose_rate(motion: int, q: np.ndarray, qd: np.ndarray, nu: np.ndar
     if motion == 3:
         ca, sa = np.cos(q[3]), np.sin(q[3])
         cb, sb = np.cos(q[4]), np.sin(q[4])
-        ad, bd, gd = qd[3], qd[4], qd[5]
-        nu[3] = -sa * bd + ca * cb * gd
-        nu[4] = ca * bd + sa * cb * gd
-        nu[5] = ad - sb * gd
+        nu[3], nu[4], nu[5] = _euler_rate_map(ca, sa, cb, sb, qd[3], qd[4], qd[5])
 
 
 @_kernel
@@ -306,15 +312,11 @@ def twist_acc_from_pose_into(motion: int, q: np.ndarray, qd: np.ndarray, qdd: np
         ca, sa = np.cos(q[3]), np.sin(q[3])
         cb, sb = np.cos(q[4]), np.sin(q[4])
         ad, bd, gd = qd[3], qd[4], qd[5]
-        nu[3] = -sa * bd + ca * cb * gd
-        nu[4] = ca * bd + sa * cb * gd
-        nu[5] = ad - sb * gd
-        add_, bdd, gdd = qdd[3], qdd[4], qdd[5]
-        nud[3] = (-sa * bdd + ca * cb * gdd - ca * ad * bd
-                  + (-sa * ad * cb - ca * sb * bd) * gd)
-        nud[4] = (ca * bdd + sa * cb * gdd - sa * ad * bd
-                  + (ca * ad * cb - sa * sb * bd) * gd)
-        nud[5] = add_ - sb * gdd - cb * bd * gd
+        nu[3], nu[4], nu[5] = _euler_rate_map(ca, sa, cb, sb, ad, bd, gd)
+        g3, g4, g5 = _euler_rate_map(ca, sa, cb, sb, qdd[3], qdd[4], qdd[5])
+        nud[3] = g3 - ca * ad * bd + (-sa * ad * cb - ca * sb * bd) * gd
+        nud[4] = g4 - sa * ad * bd + (ca * ad * cb - sa * sb * bd) * gd
+        nud[5] = g5 - cb * bd * gd
 
 
 # --------------------------------------------------------------------------- cables
