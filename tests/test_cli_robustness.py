@@ -245,3 +245,46 @@ def test_atomic_files_get_the_permissions_of_open(tmp_path):
     plain = tmp_path / "b.json"
     plain.write_text("{}")
     assert (f.stat().st_mode & 0o777) == (plain.stat().st_mode & 0o777) == (0o666 & ~mask)
+
+
+def test_ctrl_c_while_the_cli_imports_is_one_line(capsys, monkeypatch):
+    """The ``cdpr`` script imports the CLI (numba, kernels: about a second) inside a guard."""
+    import importlib.abc
+    import sys
+
+    from cdprkit import _console
+
+    class Interrupting(importlib.abc.MetaPathFinder):
+        def find_spec(self, name, path=None, target=None):
+            if name == "cdprkit.cli":
+                raise KeyboardInterrupt
+            return None
+
+    monkeypatch.delitem(sys.modules, "cdprkit.cli")
+    monkeypatch.setattr(sys, "meta_path", [Interrupting(), *sys.meta_path])
+    assert _console.run() == 130
+    assert capsys.readouterr().err == "interrupted\n"
+
+
+def test_console_script_runs_the_cli(capsys, monkeypatch):
+    import sys
+
+    from cdprkit import _console
+
+    monkeypatch.setattr(sys, "argv", ["cdpr", "robots", "--json"])
+    assert _console.run() == 0
+    assert "planar4" in capsys.readouterr().out
+
+
+def test_package_names_load_on_first_use():
+    import subprocess
+    import sys
+
+    import cdprkit
+
+    assert set(cdprkit._LAZY) | {"__version__"} == set(cdprkit.__all__)
+    for name in cdprkit.__all__:
+        assert getattr(cdprkit, name) is not None
+    code = "import sys, cdprkit; print('numba' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"  # `import cdprkit` alone does not load numba

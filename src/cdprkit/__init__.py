@@ -12,17 +12,42 @@ controllers of the literature, and score runs with the error metrics the papers 
 
 from __future__ import annotations
 
+import importlib
 from importlib.metadata import PackageNotFoundError, version
-
-from .errors import CdprError, ConfigError, InputError, KinematicsError, PoseError
-from .kinematics import fk, ik, structure_matrix
-from .model import Robot, RobotSpec, library_names, load_robot, load_spec
+from typing import TYPE_CHECKING, Any
 
 try:
     __version__ = version("cdprkit")
 except PackageNotFoundError:  # pragma: no cover - running from a source tree
     __version__ = "0+unknown"
 
+#: the top-level names and their modules, imported on first use (PEP 562): ``import cdprkit``
+#: stays cheap, so that the ``cdpr`` entry point (:mod:`cdprkit._console`) can catch a Ctrl-C
+#: while numba and the kernels load
+_LAZY = {"CdprError": "errors", "ConfigError": "errors", "InputError": "errors",
+         "KinematicsError": "errors", "PoseError": "errors", "fk": "kinematics",
+         "ik": "kinematics", "structure_matrix": "kinematics", "Robot": "model",
+         "RobotSpec": "model", "library_names": "model", "load_robot": "model",
+         "load_spec": "model"}
+
 __all__ = ["CdprError", "ConfigError", "InputError", "KinematicsError", "PoseError", "Robot",
            "RobotSpec", "__version__", "fk", "ik", "library_names", "load_robot", "load_spec",
            "structure_matrix"]
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .errors import CdprError, ConfigError, InputError, KinematicsError, PoseError
+    from .kinematics import fk, ik, structure_matrix
+    from .model import Robot, RobotSpec, library_names, load_robot, load_spec
+
+
+def __getattr__(name: str) -> Any:
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'cdprkit' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return list(__all__)
