@@ -126,3 +126,8 @@ def test_joint_servo_setpoints_keep_elastic_cables_taut():
     assert run.signals("tension_")[200:].min() > 3.0  # near the 7 N pretension
     loose = simulate(load_scenario(ex, ["duration=2", "controller.feedforward=none"]))
     assert loose.signals("slack_").mean() > 0.2
+    # rigid cables: no offset (it would make the servos pull against each other up to t_max)
+    rigid = simulate({"robot": "planar4", "duration": 1.0, "plant": {"model": "rigid_winch"},
+                      "controller": {"type": "joint_pid", "output": "servo"}})
+    assert rigid.events["above_t_max_steps"] == 0
+    np.testing.assert_allclose(rigid.signals("cmd_"), rigid.signals("motor_angle_"), atol=1e-6)

@@ -305,6 +305,8 @@ def test_solve_ivp_integrator_checks_rk4():
 def test_oversized_run_and_unknown_command_kind_are_refused():
     with pytest.raises(SimulationError, match=r"duration = 1e\+09 s.*GiB"):
         simulate(_sc(duration=1e9))
+    with pytest.raises(SimulationError, match="not a finite number of periods"):
+        simulate(_sc(duration=1e306))
     with pytest.raises(SimulationError, match="delay_steps"):
         simulate(_sc(sensors={"delay_steps": 10**9}))
     with pytest.raises(SimulationError, match="not a command kind"):
@@ -329,7 +331,8 @@ def test_disturbance_table_from_csv(tmp_path):
                   - simulate(BASE)["x"]).max() > 1e-6
     for text, msg in [("t,fx\n0,1\n", "needs 3 columns"), ("t,fx,fy\n0,1,2\n0,1,2\n", "increase"),
                       ("t,fx,fy\n0,1,nan\n", "non-finite"), ("t,fx,fy\n0,a,1\n", "not all numbers"),
-                      ("t,fx,fy\n", "at least one row")]:
+                      ("t,fx,fy\n", "at least one row"),
+                      ("0,0,0\n1,1,1\n", "expected a header row")]:
         f.write_text(text)
         with pytest.raises(SimulationError, match=msg):
             prepare(_sc(disturbance={"file": str(f)}))

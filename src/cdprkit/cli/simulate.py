@@ -115,8 +115,8 @@ def _run(p: Prepared, writer: RunWriter, progress: bool) -> Run:
             return run(progress=lambda done, total: prog.update(task, completed=done))
     except KeyboardInterrupt:
         raise Interrupted(f"the {writer.rows} rows written so far are in {writer.ts} "
-                          "(Parquet); the run stopped between two chunks, so metadata.json "
-                          "and metrics.json are missing") from None
+                          "(Parquet); the run stopped before it could return, so "
+                          "metadata.json and metrics.json are missing") from None
 
 
 def dynamics_cmd(

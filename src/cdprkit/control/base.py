@@ -326,6 +326,10 @@ class Controller:
         """Fill ``params``; may set ``n_state``, ``workspace_size`` and ``aux_names``."""
         return np.zeros(1)
 
+    def for_plant(self, plant: str) -> None:
+        """Told the scenario's plant model (``rigid``, ``rigid_winch``, ``elastic``) before a
+        run; a controller whose parameters depend on it sets them here (default: nothing)."""
+
     def initial_state(self, meas: np.ndarray, ref: np.ndarray) -> np.ndarray:
         """A fresh state (S,) for a run starting at measurement ``meas`` and reference ``ref``.
 

@@ -27,8 +27,9 @@ sign of (2)), Astrom & Hagglund, *Advanced PID Control*, 2006, sec. 3.5.
 
 ``output: servo`` (command kind MOTOR_ANGLE): the setpoints ``clip(theta_sp, angle_min,
 angle_max)`` for the position servo in the motor, with (unless ``feedforward: none``) the
-stretch of the pretension ``t_pre`` reeled in, so that elastic cables stay taut instead of
-ending at their unstretched length with zero tension::
+stretch of the pretension ``t_pre`` reeled in on the ``elastic`` plant (only there: on rigid
+cables the offset would make the servos pull against each other), so that elastic cables
+stay taut instead of ending at their unstretched length with zero tension::
 
     theta_sp = theta_ref - g L(q_ref) t_pre / ((EA + t_pre) r)                           (3)
 
@@ -180,7 +181,8 @@ def joint_pid_step(t, dt, meas, ref, params, state, rob, ws, out):
     """Eqs. (1)-(2); aux ``[max |e| (rad), integral_max]`` (+ ``icf_status`` with model ff).
 
     ``params = [kp | ki | kd | tau_ff_const | u_min | u_max | amin | amax | tt (m each) |
-    servo | ff_mode | back]``.
+    servo | ff_mode | back | stretch]`` (``stretch``: eq. (3) on, set by
+    :meth:`JointPID.for_plant`).
     """
     n = rob_n(rob)
     m = rob_m(rob)
@@ -195,6 +197,7 @@ def joint_pid_step(t, dt, meas, ref, params, state, rob, ws, out):
     servo = params[9 * m] > 0.5
     ffm = int(params[9 * m + 1])
     back = params[9 * m + 2] > 0.5
+    stretch = params[9 * m + 3] > 0.5
     ang = meas_motor_angles(meas, n, m)
     spd = meas_motor_speeds(meas, n, m)
     emax = 0.0
@@ -207,7 +210,7 @@ def joint_pid_step(t, dt, meas, ref, params, state, rob, ws, out):
         ea = rob_cable(rob, 7)
         for i in range(m):
             sp = th[i]
-            if ffm != 0 and ea[i] > 0.0:  # reel in the stretch of the pretension, eq. (3)
+            if stretch and ea[i] > 0.0:  # reel in the stretch of the pretension, eq. (3)
                 tp = gr[i] * params[3 * m + i] / rd[i]
                 sp -= gr[i] * L[i] * tp / ((ea[i] + tp) * rd[i])
             out[i] = clip(sp, params[6 * m + i], params[7 * m + i])
@@ -301,7 +304,14 @@ class JointPID(Controller):
         ffm = {"none": 0, "pretension": 1, "model": 2}[cfg.feedforward]
         return np.concatenate([kp, ki, kd, tff, u_min, u_max, amin, amax, tt,
                                [float(cfg.output == "servo"), float(ffm),
-                                float(cfg.anti_windup == "back_calculation")]])
+                                float(cfg.anti_windup == "back_calculation"), 0.0]])
+
+    def for_plant(self, plant: str) -> None:
+        """Eq. (3) (the pretension stretch in the servo setpoints) only on ``elastic``
+        cables: on rigid ones the offset would make the servos pull against each other."""
+        m = self.robot.n_cables
+        self.params[9 * m + 3] = float(plant == "elastic" and self.config.output == "servo"
+                                       and self.config.feedforward != "none")
 
     def servo_actuator(self) -> dict[str, float]:
         """The config's gains as a scenario ``actuator:`` mapping (servo mode)."""

@@ -54,4 +54,9 @@ def step_solve_ivp(x: np.ndarray, dt: float, cmd: np.ndarray, wext: np.ndarray,
 
     sol = solve_ivp(lambda _t, y: rhs(y, cmd, wext, rob, pc), (0.0, dt), np.asarray(x, float),
                     method="DOP853", rtol=rtol, atol=atol)
+    if not sol.success:
+        from ..errors import SimulationError
+
+        raise SimulationError(f"solve_ivp (DOP853) failed over a {dt:g} s period: "
+                              f"{sol.message}")
     return sol.y[:, -1]

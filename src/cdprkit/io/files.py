@@ -11,7 +11,7 @@ from __future__ import annotations
 import io
 import math
 import os
-import tempfile
+import secrets
 from collections.abc import Callable
 from pathlib import Path
 from typing import IO, Any
@@ -39,13 +39,17 @@ def to_jsonable(obj: Any) -> Any:
     return obj
 
 
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
-_UMASK = _umask()
+def _create_tmp(folder: Path, name: str) -> tuple[int, str]:
+    """A new file ``folder/.<name>.<random>.tmp`` opened for writing, with the permissions
+    ``open()`` gives (0666 minus the umask; ``tempfile.mkstemp`` would make it 0600)."""
+    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_CLOEXEC", 0)
+    for _ in range(100):
+        tmp = str(folder / f".{name}.{secrets.token_hex(6)}.tmp")
+        try:
+            return os.open(tmp, flags, 0o666), tmp
+        except FileExistsError:
+            continue
+    raise FileExistsError(f"no free temporary name for {name!r} in {str(folder)!r}")
 
 
 def write_atomic(path: str | os.PathLike[str],
@@ -67,7 +71,7 @@ def write_atomic(path: str | os.PathLike[str],
     folder = target.parent if str(target.parent) else Path(".")
     try:
         folder.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=folder)
+        fd, tmp = _create_tmp(folder, target.name)
     except OSError as e:
         raise InputError(f"cannot write {str(target)!r}: {e.strerror or e}") from None
     try:
@@ -76,7 +80,6 @@ def write_atomic(path: str | os.PathLike[str],
                 data(fh)
             else:
                 fh.write(data.encode() if isinstance(data, str) else data)
-        os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; as open() would: 0666 - umask
         os.replace(tmp, target)
     except BaseException:
         if os.path.exists(tmp):

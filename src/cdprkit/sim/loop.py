@@ -6,8 +6,10 @@ controller type costs no loop compilation (a step that does not compile to the s
 signature falls back to a loop specialised on it); a controller whose ``step`` is a plain
 Python callable runs on a Python loop that calls the same compiled plant, sensor and
 recording kernels, so it gives the same run. Runs advance in chunks so that a caller can
-stream rows to disk (``on_chunk``) and show progress; an interrupt (Ctrl-C) ends the run after
-the current chunk with reason ``interrupted`` and keeps every row computed before.
+stream rows to disk (``on_chunk``) and show progress; an interrupt (Ctrl-C) lands between
+chunks of the compiled loop, the finished chunks have reached ``on_chunk``, and then
+KeyboardInterrupt propagates (or, with ``on_interrupt="return"``, the partial run comes back
+with reason ``interrupted``).
 """
 
 from __future__ import annotations
@@ -133,6 +135,13 @@ def _wrench_table(path: str, n: int, times: np.ndarray) -> np.ndarray:
     rows = [r for r in rows if any(c.strip() for c in r)]
     if len(rows) < 2:
         raise SimulationError(f"{where}: needs a header row and at least one row of values")
+    try:
+        [float(c) for c in rows[0]]
+    except ValueError:
+        pass  # names: the header
+    else:
+        raise SimulationError(f"{where}: the first row is numbers, expected a header row "
+                              "(t, then one name per wrench component)")
     if len(rows[0]) != n + 1:
         raise SimulationError(f"{where}: needs {n + 1} columns (t and {n} wrench components "
                               f"in the robot's DOF order), the header has {len(rows[0])}")
@@ -198,6 +207,9 @@ def prepare(scenario: Scenario | dict[str, Any], robot: Robot | None = None,
     sc = scenario if isinstance(scenario, Scenario) else scenario_from_dict(scenario)
     robot = robot if robot is not None else load_robot(sc.robot)
     ctrl = controller if controller is not None else build_controller(sc.controller, robot)
+    hook = getattr(ctrl, "for_plant", None)  # Python controllers need not have it
+    if callable(hook):
+        hook(sc.plant.model)
     n, m = robot.n_dof, robot.n_cables
     dt = 1.0 / sc.control_rate
     K = _periods(sc, n, m)
@@ -283,9 +295,11 @@ def _periods(sc: Scenario, n: int, m: int) -> int:
     """Control periods ``K = round(duration * rate) + 1`` of a scenario, refused (naming the
     fields) when the reference, disturbance and delay arrays would not fit in
     :data:`MAX_PREPARED_BYTES`."""
-    if not (math.isfinite(sc.duration) and math.isfinite(sc.control_rate)):
-        raise SimulationError("duration and control_rate must be finite numbers")
-    K = round(sc.duration * sc.control_rate) + 1
+    periods = sc.duration * sc.control_rate
+    if not math.isfinite(periods):
+        raise SimulationError(f"duration = {sc.duration:g} s at control_rate = "
+                              f"{sc.control_rate:g} Hz is not a finite number of periods")
+    K = round(periods) + 1
     D = sc.sensors.delay_steps
     need = 8 * (K * 4 * n + (D + 1) * meas_size(n, m))
     if need > MAX_PREPARED_BYTES:
