@@ -212,7 +212,7 @@ def prepare(scenario: Scenario | dict[str, Any], robot: Robot | None = None,
         hook(sc.plant.model)
     n, m = robot.n_dof, robot.n_cables
     dt = 1.0 / sc.control_rate
-    K = _periods(sc, n, m)
+    K = _periods(sc, n, m, len(ctrl.aux_names))
     times = np.arange(K) * dt
     refs = np.ascontiguousarray(_reference(sc, robot, times))
     q0 = np.asarray(sc.initial.pose, float) if sc.initial.pose is not None else refs[0, :n]
@@ -287,25 +287,26 @@ def _holding_command(robot: Robot, kind: int, plant: str, x0: np.ndarray,
     return g * theta if kind == DK.CMD_MOTOR_ANGLE else Lh + r * theta
 
 
-#: the largest arrays a run may allocate up front (reference, disturbance, delay buffer)
-MAX_PREPARED_BYTES = 4 << 30
+#: the most memory a run's arrays may take (reference, disturbance, delay buffer and the
+#: recorded rows ``run.data``, which stay in memory even when streamed to disk)
+MAX_PREPARED_BYTES = 8 << 30
 
 
-def _periods(sc: Scenario, n: int, m: int) -> int:
+def _periods(sc: Scenario, n: int, m: int, n_aux: int) -> int:
     """Control periods ``K = round(duration * rate) + 1`` of a scenario, refused (naming the
-    fields) when the reference, disturbance and delay arrays would not fit in
-    :data:`MAX_PREPARED_BYTES`."""
+    fields) when the reference, disturbance and delay arrays and the recorded rows (``1 + 4n +
+    8m + n_aux`` columns) would not fit in :data:`MAX_PREPARED_BYTES`."""
     periods = sc.duration * sc.control_rate
     if not math.isfinite(periods):
         raise SimulationError(f"duration = {sc.duration:g} s at control_rate = "
                               f"{sc.control_rate:g} Hz is not a finite number of periods")
     K = round(periods) + 1
     D = sc.sensors.delay_steps
-    need = 8 * (K * 4 * n + (D + 1) * meas_size(n, m))
+    need = 8 * (K * (4 * n + 1 + 4 * n + 8 * m + n_aux) + (D + 1) * meas_size(n, m))
     if need > MAX_PREPARED_BYTES:
         raise SimulationError(
             f"duration = {sc.duration:g} s at control_rate = {sc.control_rate:g} Hz is "
-            f"{K:,} control periods: the run's reference and disturbance arrays would take "
+            f"{K:,} control periods: the run's reference, disturbance and record would take "
             f"{need / 2**30:.1f} GiB with sensors.delay_steps = {D} (limit "
             f"{MAX_PREPARED_BYTES / 2**30:.0f} GiB); split it into shorter runs, lower the "
             "rate or the delay")
