@@ -119,3 +119,19 @@ def test_fused_point_rk4_equals_staged_rk4_and_general_path(robots):
         gen = np.zeros(2 * n)
         K._rhs_general(x0, cmd, wext, rob, pc, gen, ws, False)
         np.testing.assert_allclose(gen, k1, rtol=1e-12, atol=1e-12)
+
+
+def test_forward_dynamics_refuses_singular_poses_and_overflow(tmp_path):
+    """The API itself (not only ``cdpr dynamics``) never returns a non-finite acceleration."""
+    import pytest
+
+    from cdprkit.errors import InputError, KinematicsError
+    from conftest import wide_planar4_file
+
+    _path, r = wide_planar4_file(tmp_path)
+    a = r.anchors[2, :2] - r.attachments[2, :2]
+    with pytest.raises(KinematicsError, match="cable c3 has zero length"):
+        forward_dynamics(r, a, [0, 0], [1, 1, 1, 1])
+    with pytest.raises(InputError, match="overflows in x"):
+        forward_dynamics(r, [0.05, 0.0], [0, 0], [1e308, 1e308, 1, 1])
+    assert np.all(np.isfinite(forward_dynamics(r, [0.35, 0.0], [0, 0], [1, 1, 1, 1])))

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from ..errors import CdprError, InputError
+from ..errors import CdprError, InputError, KinematicsError
 from ..kinematics.poses import as_poses, pose_from_user
 from ._common import ROBOT_HELP, Interrupted, console, parse_numbers, print_json, table
 
@@ -15,7 +15,6 @@ if TYPE_CHECKING:
     import numpy as np
 
     from ..io.runs import RunWriter
-    from ..model import Robot
     from ..sim import Prepared, Run, Scenario
 
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON object (SI units).")]
@@ -135,20 +134,17 @@ def dynamics_cmd(
 
     r = load_robot(robot)
     q = as_poses(r, pose_from_user(r, parse_numbers(pose, "--pose")), name="--pose")
-    _check_regular(r, q)
     nu = np.zeros(r.n_dof)
     if twist is not None:
         nu = _values(twist, "--twist", r.n_dof, list(r.dof_names))
         nu[r.motion.n_position:] = np.deg2rad(nu[r.motion.n_position:])
     t = _values(tensions, "--tensions", r.n_cables, list(r.cable_names))
-    acc = forward_dynamics(r, q, nu, t)
-    bad = [d for d, a in zip(r.dof_names, acc, strict=True) if not np.isfinite(a)]
-    if bad:
-        inputs = "--tensions" + (" or --twist" if twist is not None else "")
-        raise InputError(f"the platform acceleration overflows in {', '.join(bad)} (not a "
-                         f"finite number): {inputs} are too large for this platform "
-                         f"(largest tension {float(np.max(t)):.3g} N, mass "
-                         f"{float(r.mass):.3g} kg)")
+    try:
+        acc = forward_dynamics(r, q, nu, t)
+    except KinematicsError as e:  # name the option the pose came from
+        raise InputError(f"--pose: {e}") from None
+    except InputError as e:
+        raise InputError(f"--tensions / --twist: {e}") from None
     if json_out:
         print_json({"robot": r.name, "pose": q, "twist": nu, "accel": acc})
         return
@@ -165,20 +161,6 @@ def _values(text: str, name: str, k: int, labels: list[str]) -> np.ndarray:
     if v.shape[0] != k:
         raise InputError(f"{name} needs {k} values ({', '.join(labels)}), got {v.shape[0]}")
     return v
-
-
-def _check_regular(r: Robot, q: np.ndarray) -> None:
-    """Refuse a singular pose (a cable of zero length, or its attachment inside its pulley),
-    naming the cables."""
-    from ..kinematics import IKBuffers, ik_into
-
-    lengths = ik_into(q, IKBuffers(r)).lengths
-    bad = [c for c, length in zip(r.cable_names, lengths, strict=True) if not length > 0.0]
-    if bad:
-        which = f"cable {bad[0]} has" if len(bad) == 1 else f"cables {', '.join(bad)} have"
-        raise InputError(f"--pose is singular for robot {r.name!r}: {which} zero length (the "
-                         "attachment on its anchor) or the attachment is inside its pulley; "
-                         "the dynamics is undefined there")
 
 
 def register(app: typer.Typer) -> None:

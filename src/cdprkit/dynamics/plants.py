@@ -375,7 +375,17 @@ def forward_dynamics(robot: Robot, pose: object, twist: object, tensions: object
     Returns
     -------
     (n,) ``nu_dot`` (m/s^2, rad/s^2).
+
+    Raises
+    ------
+    InputError
+        Wrong counts, non-finite or negative inputs, or an acceleration that overflows (named
+        per DOF), never a non-finite number returned.
+    KinematicsError
+        A singular pose: a cable of zero length, or an attachment inside its pulley (named).
     """
+    from ..errors import KinematicsError
+
     n, m = robot.n_dof, robot.n_cables
 
     def vec(v: object, k: int, name: str) -> np.ndarray:
@@ -395,7 +405,20 @@ def forward_dynamics(robot: Robot, pose: object, twist: object, tensions: object
         raise InputError(f"tensions must be >= 0 (cables only pull), got {bad}")
     w = np.zeros(n) if wrench is None else vec(wrench, n, "wrench")
     acc = np.zeros(n)
-    K.forward_accel_into(pack_robot(robot), q, nu, t, w, acc, np.zeros(K.plant_ws_size(n, m)))
+    ws = np.zeros(K.plant_ws_size(n, m))
+    K.forward_accel_into(pack_robot(robot), q, nu, t, w, acc, ws)
+    bad = [c for c, length in zip(robot.cable_names, ws[:m], strict=True) if not length > 0.0]
+    if bad:  # ws[:m]: the cable lengths of that evaluation
+        which = f"cable {bad[0]} has" if len(bad) == 1 else f"cables {', '.join(bad)} have"
+        raise KinematicsError(f"the pose is singular for robot {robot.name!r}: {which} zero "
+                              "length (the attachment on its anchor) or the attachment is "
+                              "inside its pulley; the dynamics is undefined there")
+    over = [d for d, a in zip(robot.dof_names, acc, strict=True) if not np.isfinite(a)]
+    if over:
+        raise InputError(f"the platform acceleration overflows in {', '.join(over)} (not a "
+                         f"finite number): the tensions (largest {float(np.max(t)):.3g} N), "
+                         f"the twist or the wrench are too large for this platform (mass "
+                         f"{float(robot.mass):.3g} kg)")
     return acc
 
 
