@@ -145,6 +145,18 @@ def ik_ws_size(n: int, m: int) -> int:
 
 
 @njit(cache=True, inline="always")
+def ik_views(ws: np.ndarray, n: int, m: int):
+    """The layout of :func:`model_ik`'s scratch: views ``L`` (m), ``U`` (m, 3), ``W`` (n, m),
+    ``p`` (3), ``R`` (3, 3), ``b_w`` (3) of ``ws`` (:func:`ik_ws_size` entries)."""
+    L = ws[0:m]
+    U = view2d(ws[m:4 * m], m, 3)
+    j = 4 * m
+    W = view2d(ws[j:j + n * m], n, m)
+    j += n * m
+    return L, U, W, ws[j:j + 3], view2d(ws[j + 3:j + 12], 3, 3), ws[j + 12:j + 15]
+
+
+@njit(cache=True, inline="always")
 def model_ik(rob: np.ndarray, q: np.ndarray, ws: np.ndarray):
     """Inverse kinematics of the pose ``q`` (n,) on the model robot, into ``ws``.
 
@@ -158,16 +170,7 @@ def model_ik(rob: np.ndarray, q: np.ndarray, ws: np.ndarray):
     W : (n, m) structure matrix, ``W t + w_ext = 0``, ``l_dot = -W^T nu``.
     R : (3, 3) platform rotation.
     """
-    n = rob_n(rob)
-    m = rob_m(rob)
-    L = ws[0:m]
-    U = view2d(ws[m:4 * m], m, 3)
-    j = 4 * m
-    W = view2d(ws[j:j + n * m], n, m)
-    j += n * m
-    p = ws[j:j + 3]
-    R = view2d(ws[j + 3:j + 12], 3, 3)
-    bw = ws[j + 12:j + 15]
+    L, U, W, p, R, bw = ik_views(ws, rob_n(rob), rob_m(rob))
     ik_into(rob_motion(rob), q, rob_geom(rob), L, U, W, p, R, bw)
     return L, U, W, R
 

@@ -16,7 +16,7 @@ from numba import njit
 from .._views import borrow, view2d
 from ..dynamics._kernels import twist_acc_from_pose_into
 from ..statics._kernels import icf_workspace_size
-from ._kernels import ik_ws_size, inverse_dynamics_into, model_ik, saturated_icf
+from ._kernels import ik_views, ik_ws_size, inverse_dynamics_into, model_ik, saturated_icf
 from .base import (
     CommandKind,
     Controller,
@@ -101,10 +101,7 @@ def point_tensions_for_accel(q: np.ndarray, qdd: np.ndarray, rob: np.ndarray, ws
     n = rob_n(rob)
     m = rob_m(rob)
     geom = rob_geom(rob)
-    L = ws[0:m]
-    U = view2d(ws[m:4 * m], m, 3)
-    j = 4 * m
-    W = view2d(ws[j:j + n * m], n, m)
+    L, U, W, _p, _R, _bw = ik_views(ws, n, m)
     q2 = q[2] if n == 3 else 0.0
     for i in range(m):
         c0 = geom[i, 0] - (q[0] + geom[i, 3])

@@ -454,7 +454,7 @@ def plant_setup(rob: np.ndarray, pc: np.ndarray, ws: np.ndarray) -> None:
     for j in range(POINT_HEAD):
         ws[o + j] = 0.0
     ws[o] = 1.0 if ok else 0.0
-    k = view2d(ws[o + POINT_HEAD:o + POINT_HEAD + POINT_FIELDS * m], POINT_FIELDS, m)
+    k = _point_consts(rob, ws)
     for i in range(m):
         rd = rob[c + i]
         r2 = rd * rd
@@ -700,7 +700,7 @@ def _rhs_point(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray
     lvp = ws[5 * m:6 * m]
     o = _point_base(n, m)
     hd = ws[o:o + POINT_HEAD]
-    k = view2d(ws[o + POINT_HEAD:o + POINT_HEAD + POINT_FIELDS * m], POINT_FIELDS, m)
+    k = _point_consts(rob, ws)
     three = n == 3
     q0 = x[0]
     q1 = x[1]
