@@ -232,32 +232,26 @@ def figures(runs: dict[str, Any], scs: dict[str, dict[str, Any]], robot: Any) ->
     names = list(runs)
     axes = position_axes(robot)
     r0 = runs[names[0]]
-    # Fig. 6: desired and final trajectory per axis
-    fig, axs = plt.subplots(3, 1, figsize=(8, 6.5), sharex=True)
-    for k, a in enumerate(axes):
-        axs[k].plot(r0.t, r0[f"{a}_ref"], "k--", lw=1, label="desired")
-        for j, n in enumerate(names):
-            axs[k].plot(runs[n].t, runs[n][a], color=f"C{j}", lw=1, label=n)
-        axs[k].set_ylabel(f"{a} (m)")
-        axs[k].grid(alpha=0.3)
-    axs[0].legend(fontsize=7)
-    axs[0].set_title("Tracking performance (Fig. 6)")
-    axs[-1].set_xlabel("t (s)")
-    fig.tight_layout()
-    figs.append(Figure("fig6_tracking", "Desired and actual trajectory (Fig. 6)", png(fig)))
-    # Fig. 7: tracking errors
-    fig, axs = plt.subplots(3, 1, figsize=(8, 6.5), sharex=True)
-    for k, a in enumerate(axes):
-        for j, n in enumerate(names):
-            r = runs[n]
-            axs[k].plot(r.t, r[a] - r[f"{a}_ref"], color=f"C{j}", lw=1, label=n)
-        axs[k].set_ylabel(f"e{a} (m)")
-        axs[k].grid(alpha=0.3)
-    axs[0].legend(fontsize=7)
-    axs[0].set_title("Tracking errors (Fig. 7)")
-    axs[-1].set_xlabel("t (s)")
-    fig.tight_layout()
-    figs.append(Figure("fig7_errors", "Tracking errors (Fig. 7)", png(fig)))
+    # Fig. 6: desired and actual trajectory per axis; Fig. 7: the tracking errors
+    for name, caption, title, err in (
+            ("fig6_tracking", "Desired and actual trajectory (Fig. 6)",
+             "Tracking performance (Fig. 6)", False),
+            ("fig7_errors", "Tracking errors (Fig. 7)", "Tracking errors (Fig. 7)", True)):
+        fig, axs = plt.subplots(3, 1, figsize=(8, 6.5), sharex=True)
+        for k, a in enumerate(axes):
+            if not err:
+                axs[k].plot(r0.t, r0[f"{a}_ref"], "k--", lw=1, label="desired")
+            for j, n in enumerate(names):
+                r = runs[n]
+                y = r[a] - r[f"{a}_ref"] if err else r[a]
+                axs[k].plot(r.t, y, color=f"C{j}", lw=1, label=n)
+            axs[k].set_ylabel(f"e{a} (m)" if err else f"{a} (m)")
+            axs[k].grid(alpha=0.3)
+        axs[0].legend(fontsize=7)
+        axs[0].set_title(title)
+        axs[-1].set_xlabel("t (s)")
+        fig.tight_layout()
+        figs.append(Figure(name, caption, png(fig)))
     # Fig. 8 and 9: lengths and tensions, desired vs measured, per controller
     for fig_no, what in ((8, "length"), (9, "tension")):
         fig, axs = plt.subplots(2, 2, figsize=(10, 6), sharex=True)
