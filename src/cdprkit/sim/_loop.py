@@ -74,6 +74,7 @@ _REC_CABLES = RECORD.coef("lengths")
 _A1 = types.Array(types.float64, 1, "C")
 _A2 = types.Array(types.float64, 2, "C")
 _A3 = types.Array(types.float64, 3, "C")
+_L1 = types.Array(types.int64, 1, "C")
 _U1 = types.Array(types.uint64, 1, "C")
 _I = types.int64
 _F = types.float64
@@ -255,6 +256,13 @@ def post_step(k: int, row: int, t: float, dt: float, nsub: int, method: int, x: 
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def select_row(full: np.ndarray, sel: np.ndarray, row: np.ndarray) -> None:
+    """``row[j] = full[sel[j]]``: the recorded columns of a full record row."""
+    for j in range(sel.shape[0]):
+        row[j] = full[sel[j]]
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def estimate(k: int, t: float, dt: float, est, meas: np.ndarray, cmd_prev: np.ndarray,
              eparams: np.ndarray, estate: np.ndarray, rob_c: np.ndarray, ews: np.ndarray,
              emeas: np.ndarray, status: np.ndarray) -> int:
@@ -279,21 +287,27 @@ def no_estimator(t, dt, meas, cmd, params, state, rob, ws, out):
 
 _RUN_SIG = _I(STEP_TYPE, STEP_TYPE, types.boolean, _I, _I, _F, _I, _I, _I, _A1, _A1, _A1, _A1,
               _A1, _A1, _A1, _A2, _A2, _A1, _A1, _A1, _A1, _A2, _U1, _A1, _A1, _A1, _A2, _A2,
-              _A1, _A1, _A1, _A1, _A1)
+              _A1, _A1, _A1, _A1, _A1, _L1, _A2, _A1)
 _BATCH_SIG = types.void(STEP_TYPE, STEP_TYPE, types.boolean, _I, _F, _I, _I, _I, _A2, _A2, _A2,
                         _A2, _A2, _A1, _A2, _A2, _A3, _A2, _U1, _A2, _I, _I, _I, _I, _A3, _A2,
-                        _A2, _A2, _I)
+                        _A2, _A2, _I, _L1, _I, _A1)
 
 
 def _run_steps(step, est, has_est: bool, k0: int, k1: int, dt: float, nsub: int, method: int,
                rec_every: int, x, cstate, params, rob_p, rob_c, pc, sc, refs, wext, cmd_prev,
                out, mt, meas, mbuf, rng, cws, pws, iws, bounds, rec, status, eparams, estate,
-               ews, emeas) -> int:
+               ews, emeas, sel, rsc, flag) -> int:
     """The compiled loop over control periods ``k0 <= k < k1`` (row ``(k - k0) // rec_every``).
 
     ``step`` is the controller's numba step function, ``est`` the estimator's (called only
     when ``has_est``; its output ``emeas`` is then what the controller reads). Returns the
     stop reason (0 when all periods ran).
+
+    ``sel`` (C,) int64: the record columns kept (indices into the full record row), in
+    ``rec`` (rows, C); empty: ``rec`` holds full rows, written in place. With a selection the
+    full row is built in the scratch ``rsc`` (1, full width) and the chosen columns copied.
+    ``flag`` (1,): polled every period; non-zero stops the run before period ``k`` with
+    :data:`INTERRUPTED` (another thread cancels a batch running without the GIL).
     """
     # no reference counting inside the loop and its callees (the caller owns every array)
     x, cstate, params, rob_p, rob_c = borrow(x), borrow(cstate), borrow(params), \
@@ -305,10 +319,17 @@ def _run_steps(step, est, has_est: bool, k0: int, k1: int, dt: float, nsub: int,
         borrow(rec)
     status, eparams, estate, ews, emeas = borrow(status), borrow(eparams), borrow(estate), \
         borrow(ews), borrow(emeas)
+    sel, rsc, flag = borrow(sel), borrow(rsc), borrow(flag)
     plant_setup(rob_p, pc, pws)  # the plant's evaluation path, once per run (chunk)
     row = 0
     phase = 0  # (k - k0) % rec_every, without a division per period
+    narrow = sel.shape[0] > 0
+    target = rsc if narrow else rec
     for k in range(k0, k1):
+        if flag[0] != 0.0:
+            status[ST_REASON] = INTERRUPTED
+            status[ST_K_STOP] = k
+            return INTERRUPTED
         code = pre_step(k, x, cmd_prev, wext[k], rob_p, rob_c, pc, sc, pws, iws, mt, rng,
                         mbuf, meas, bounds, status)
         if code != OK:
@@ -322,10 +343,14 @@ def _run_steps(step, est, has_est: bool, k0: int, k1: int, dt: float, nsub: int,
             step(t, dt, emeas, refs[k], params, cstate, rob_c, cws, out)
         else:
             step(t, dt, meas, refs[k], params, cstate, rob_c, cws, out)
-        code = post_step(k, row, t, dt, nsub, method, x, out, cmd_prev, refs[k], wext[k],
-                         rob_p, pc, pws, iws, mt, rec, status, phase == 0, emeas, has_est)
+        code = post_step(k, 0 if narrow else row, t, dt, nsub, method, x, out, cmd_prev,
+                         refs[k], wext[k], rob_p, pc, pws, iws, mt, target, status, phase == 0,
+                         emeas, has_est)
         if code != OK:
             return code
+        if narrow and phase == 0:
+            select_row(rsc[0], sel, rec[row])
+            status[ST_ROWS] = row + 1
         phase += 1
         if phase == rec_every:
             phase = 0
@@ -350,55 +375,56 @@ run_steps_specialised = njit(nogil=True, error_model="numpy")(_run_steps)
 
 @njit(cache=True, inline="always", error_model="numpy")
 def _variant_scratch(D: int, S: int, n_meas: int, n_out: int, cws_size: int, pws_size: int,
-                     ews_size: int):
+                     ews_size: int, rec_width: int):
     """Scratch of one batch variant: previous command, controller output, true and delayed
     measurement, the delay buffer of ``D`` periods, controller, plant and integrator
-    workspaces, the estimator's workspace and output."""
+    workspaces, the estimator's workspace and output, a full record row (``rec_width``)."""
     return (np.zeros(n_out), np.zeros(n_out), np.zeros(n_meas), np.zeros(n_meas),
             np.zeros((D + 1, n_meas)), np.zeros(cws_size), np.zeros(pws_size), np.zeros(5 * S),
-            np.zeros(ews_size), np.zeros(n_meas))
+            np.zeros(ews_size), np.zeros(n_meas), np.zeros((1, rec_width)))
 
 
 @njit(cache=True, parallel=True, nogil=True, error_model="numpy")
 def run_batch(step, est, has_est: bool, K: int, dt: float, nsub: int, method: int,
               rec_every: int, X, CS, P, ROBP, ROBC, pc, SC, refs, WEXT, CMD0, RNG, bounds,
               n_meas: int, n_out: int, cws_size: int, pws_size: int, REC, STATUS, EP, ES,
-              ews_size: int) -> None:
+              ews_size: int, sel, rec_width: int, flag) -> None:
     """``N`` independent runs in parallel (variant ``j`` = row ``j`` of every batched input;
     ``CMD0`` (N, m) the commands held before ``t = 0``; ``WEXT`` (N, K, n), or (1, K, n) when
     the variants share one disturbance); scratch allocated once per variant.
-    ``step`` as in :data:`run_steps`."""
+    ``step``, ``sel`` (record columns; ``rec_width`` the full row's width) and ``flag``
+    (cancels every variant) as in :data:`run_steps`."""
     N = X.shape[0]
     S = X.shape[1]
     for j in prange(N):
-        cmd_prev, out, mt, meas, mbuf, cws, pws, iws, ews, emeas = _variant_scratch(
-            int(SC[j, SC_DELAY]), S, n_meas, n_out, cws_size, pws_size, ews_size)
+        cmd_prev, out, mt, meas, mbuf, cws, pws, iws, ews, emeas, rsc = _variant_scratch(
+            int(SC[j, SC_DELAY]), S, n_meas, n_out, cws_size, pws_size, ews_size, rec_width)
         cmd_prev[:CMD0.shape[1]] = CMD0[j]
         rng = RNG[j:j + 1]
         run_steps(step, est, has_est, 0, K, dt, nsub, method, rec_every, X[j], CS[j], P[j],
                   ROBP[j], ROBC[j], pc, SC[j], refs, WEXT[j % WEXT.shape[0]], cmd_prev, out, mt,
-                  meas, mbuf,
-                  rng, cws, pws, iws, bounds, REC[j], STATUS[j], EP[j], ES[j], ews, emeas)
+                  meas, mbuf, rng, cws, pws, iws, bounds, REC[j], STATUS[j], EP[j], ES[j], ews,
+                  emeas, sel, rsc, flag)
 
 
 @njit(parallel=True, nogil=True, error_model="numpy")
 def run_batch_specialised(step, est, has_est: bool, K: int, dt: float, nsub: int, method: int,
                           rec_every: int, X, CS, P, ROBP, ROBC, pc, SC, refs, WEXT, CMD0, RNG,
                           bounds, n_meas: int, n_out: int, cws_size: int, pws_size: int, REC,
-                          STATUS, EP, ES, ews_size: int) -> None:
+                          STATUS, EP, ES, ews_size: int, sel, rec_width: int, flag) -> None:
     """:func:`run_batch` specialised on the step (see :data:`run_steps_specialised`)."""
     N = X.shape[0]
     S = X.shape[1]
     for j in prange(N):
-        cmd_prev, out, mt, meas, mbuf, cws, pws, iws, ews, emeas = _variant_scratch(
-            int(SC[j, SC_DELAY]), S, n_meas, n_out, cws_size, pws_size, ews_size)
+        cmd_prev, out, mt, meas, mbuf, cws, pws, iws, ews, emeas, rsc = _variant_scratch(
+            int(SC[j, SC_DELAY]), S, n_meas, n_out, cws_size, pws_size, ews_size, rec_width)
         cmd_prev[:CMD0.shape[1]] = CMD0[j]
         rng = RNG[j:j + 1]
         run_steps_specialised(step, est, has_est, 0, K, dt, nsub, method, rec_every, X[j],
                               CS[j], P[j], ROBP[j], ROBC[j], pc, SC[j], refs,
                               WEXT[j % WEXT.shape[0]],
                               cmd_prev, out, mt, meas, mbuf, rng, cws, pws, iws, bounds,
-                              REC[j], STATUS[j], EP[j], ES[j], ews, emeas)
+                              REC[j], STATUS[j], EP[j], ES[j], ews, emeas, sel, rsc, flag)
 
 
 class FamilyLoops:

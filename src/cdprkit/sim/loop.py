@@ -43,7 +43,7 @@ from ..layouts import (
 )
 from ..model import Robot, load_robot
 from . import _loop as L
-from .run import Run, column_names, estimate_columns
+from .run import Run, column_names, estimate_columns, record_groups, select_record
 from .scenario import Scenario, reference_times, scenario_from_dict
 
 
@@ -79,6 +79,11 @@ class Prepared:
     family: Any = None  # the plant family (cdprkit.dynamics.family.PlantFamily)
     pws_size: int = 0
     iws_size: int = 0
+    #: the recorded columns (``columns``) as indices into the full record row
+    #: (``all_columns``); empty: every column (the default of ``record``)
+    record_map: np.ndarray = dataclasses.field(
+        default_factory=lambda: np.zeros(0, dtype=np.int64))
+    all_columns: list[str] | None = None  # the full record row's names (None: ``columns``)
 
     def param_paths(self) -> list[str]:
         """The names :meth:`with_params` accepts: ``controller.<field>`` for every numeric
@@ -471,11 +476,14 @@ def prepare(scenario: Scenario | dict[str, Any], robot: Robot | None = None,
                  seen)
         meas0 = seen
         cols += estimate_columns(robot.dof_names)
+    kept, idx = select_record(sc.record, cols, record_groups(
+        robot.dof_names, robot.cable_names, cols))
     cstate0 = np.ascontiguousarray(ctrl.initial_state(meas0, refs[0]), dtype=np.float64)
     return Prepared(sc, robot, ctrl, dt, K, plant.nsub, method_code(sc.plant.integrator), x0,
                     cstate0, np.ascontiguousarray(ctrl.params, dtype=np.float64), rob_p, rob_c,
-                    pc, scv, refs, wext, bounds, sc.sensors.seed, cols, cmd0, est, eparams,
-                    estate0, meas0, raw_meas0, fam, plant.ws_size, plant.iws_size)
+                    pc, scv, refs, wext, bounds, sc.sensors.seed, kept, cmd0, est, eparams,
+                    estate0, meas0, raw_meas0, fam, plant.ws_size, plant.iws_size,
+                    np.asarray(idx, dtype=np.int64), cols)
 
 
 
@@ -644,6 +652,9 @@ def run_prepared(p: Prepared, *, compiled: bool | None = None, chunk_steps: int 
         pointers = (loops.step_pointer_ok(step) and loops.step_pointer_ok(est_step))
         loop_fn = loops.run_steps if pointers else loops.run_steps_specialised()
     ncol = len(p.columns)
+    sel = p.record_map
+    rsc = np.zeros((1, len(p.all_columns) if sel.shape[0] else 1))  # a full record row
+    flag = np.zeros(1)  # the compiled loop's cancel flag (a single run checks between chunks)
     parts: list[np.ndarray] = []
     k0 = 0
     interrupted = False
@@ -660,11 +671,11 @@ def run_prepared(p: Prepared, *, compiled: bool | None = None, chunk_steps: int 
                 code = loop_fn(step, est_step, p.has_est, k0, k1, p.dt, p.nsub, p.method, 1, x,
                                cst, p.params, p.rob_p, p.rob_c, p.pc, p.sc, p.refs, p.wext,
                                cmd_prev, out, mt, meas, mbuf, rng, cws, pws, iws, p.bounds,
-                               rec, status, p.eparams, est_state, ews, emeas)
+                               rec, status, p.eparams, est_state, ews, emeas, sel, rsc, flag)
             else:
                 code = _python_steps(loops, step, est_step, k0, k1, p, x, cst, cmd_prev, out,
                                      mt, meas, mbuf, rng, cws, pws, iws, rec, status,
-                                     est_state, ews, emeas)
+                                     est_state, ews, emeas, rsc)
         except KeyboardInterrupt:
             interrupted = True
             code = L.INTERRUPTED
@@ -691,8 +702,12 @@ def _python_steps(loops: Any, step: Callable[..., None], est_step: Callable[...,
                   cmd_prev: np.ndarray, out: np.ndarray, mt: np.ndarray, meas: np.ndarray,
                   mbuf: np.ndarray, rng: np.ndarray, cws: np.ndarray, pws: np.ndarray,
                   iws: np.ndarray, rec: np.ndarray, status: np.ndarray,
-                  est_state: np.ndarray, ews: np.ndarray, emeas: np.ndarray) -> int:
-    """The Python twin of :func:`cdprkit.sim._loop.run_steps` (same kernels, Python steps)."""
+                  est_state: np.ndarray, ews: np.ndarray, emeas: np.ndarray,
+                  rsc: np.ndarray) -> int:
+    """The Python twin of :func:`cdprkit.sim._loop.run_steps` (same kernels, Python steps;
+    ``rsc`` the full record row when ``p.record_map`` selects columns)."""
+    sel = p.record_map
+    narrow = sel.shape[0] > 0
     p.family.setup(p.rob_p, p.pc, pws)
     ivp = p.method == SOLVE_IVP
     m = p.robot.n_cables
@@ -712,11 +727,14 @@ def _python_steps(loops: Any, step: Callable[..., None], est_step: Callable[...,
                 return L.BAD_ESTIMATE
             seen = emeas
         step(t, p.dt, seen, p.refs[k], p.params, cst, p.rob_c, cws, out)
-        code = loops.post_step(k, k - k0, t, p.dt, p.nsub, p.method, x, out, cmd_prev,
-                               p.refs[k], p.wext[k], p.rob_p, p.pc, pws, iws, mt, rec, status,
-                               True, emeas, p.has_est)
+        code = loops.post_step(k, 0 if narrow else k - k0, t, p.dt, p.nsub, p.method, x, out,
+                               cmd_prev, p.refs[k], p.wext[k], p.rob_p, p.pc, pws, iws, mt,
+                               rsc if narrow else rec, status, True, emeas, p.has_est)
         if code != L.OK:
             return code
+        if narrow:
+            rec[k - k0] = rsc[0, sel]
+            status[ST_ROWS] = k - k0 + 1
         if ivp:  # post_step recorded but did not step; the period with scipy
             x[:] = step_solve_ivp(x, p.dt, out[:m].copy(), p.wext[k], p.rob_p, p.pc)
     return L.OK
@@ -724,14 +742,46 @@ def _python_steps(loops: Any, step: Callable[..., None], est_step: Callable[...,
 
 def simulate_batch(variants: Sequence[Scenario | dict[str, Any] | Prepared], *,
                    robot: Robot | None = None, controllers: Sequence[Any] | None = None,
-                   record_every: int = 1) -> list[Run]:
+                   record_every: int = 1, cancel: Any = None,
+                   progress: Callable[[int, int], None] | None = None,
+                   poll: float = 0.05) -> list[Run]:
     """Run ``N`` variants of one scenario in parallel over cores; ``result[i]`` equals
     ``simulate(variants[i])`` (rows every ``record_every`` periods).
 
     Variants may differ in gains, plant parameters, noise seeds, initial states and
     disturbances; the robot sizes, controller class, estimator class, rate, duration, plant
-    model and substeps must be equal. Runs that stop early keep their rows up to the stop.
+    model, substeps and recorded columns (``record``) must be equal. Runs that stop early
+    keep their rows up to the stop.
+
+    Parameters
+    ----------
+    variants : sequence of Scenario, dict or Prepared
+    robot, controllers : optional
+        Override the robot / the controller objects (one per variant).
+    record_every : int
+        Record every ``record_every``-th control period.
+    cancel : object with ``is_set() -> bool``, optional
+        A cancellation token (e.g. :class:`threading.Event`): the batch runs in a worker
+        thread (the compiled loop releases the GIL) and this thread checks the token every
+        ``poll`` seconds; once set, every variant stops before its next period (the loop
+        polls a flag) and keeps its rows so far, with termination reason ``interrupted``
+        (``completed`` false: a CLI caller exits with code 1). Ctrl-C while waiting stops the
+        batch the same way, then KeyboardInterrupt propagates.
+    progress : callable(done, total), optional
+        Called every ``poll`` seconds and at the end with the control periods simulated so
+        far over all variants and their total ``N K`` (also runs the batch in a worker
+        thread).
+    poll : float
+        Seconds between checks of ``cancel`` and calls of ``progress``.
+
+    Returns
+    -------
+    list of Run
+        ``result[i].data`` is a view of one batch array (N, rows, columns): nothing is
+        copied per run; the rows after a run's stop are not part of its view.
     """
+    if record_every < 1:
+        raise ValueError(f"record_every must be >= 1, got {record_every}")
     preps = [v if isinstance(v, Prepared) else
              prepare(v, robot, None if controllers is None else controllers[i])
              for i, v in enumerate(variants)]
@@ -757,11 +807,11 @@ def simulate_batch(variants: Sequence[Scenario | dict[str, Any] | Prepared], *,
                 and (q.refs is p0.refs or np.array_equal(q.refs, p0.refs))
                 and np.array_equal(q.bounds, p0.bounds)
                 and q.sc.shape == p0.sc.shape and q.n_out == p0.n_out
-                and q.family is p0.family)
+                and q.family is p0.family and q.columns == p0.columns)
         if not same:
             raise SimulationError("batch variants must share the controller and estimator "
-                                  "classes, sizes, rate, duration, plant model, reference and "
-                                  "substeps")
+                                  "classes, sizes, rate, duration, plant model, reference, "
+                                  "substeps and recorded columns")
     N = len(preps)
     m = p0.robot.n_cables
     stack = lambda name: np.ascontiguousarray(np.stack([getattr(q, name) for q in preps]))  # noqa: E731
@@ -770,7 +820,8 @@ def simulate_batch(variants: Sequence[Scenario | dict[str, Any] | Prepared], *,
     if np.any(D != D[0]):
         raise SimulationError("batch variants must share sensors.delay_steps")
     rows = math.ceil(p0.K / record_every)
-    REC = np.full((N, rows, len(p0.columns)), np.nan)
+    # every recorded row is written by the loop; rows after a stop are never exposed
+    REC = np.empty((N, rows, len(p0.columns)))
     STATUS = np.zeros((N, STATUS_SIZE + m))
     RNG = np.array([_seed_word(q.seed) for q in preps], dtype=np.uint64)
     X = stack("x0")
@@ -782,14 +833,69 @@ def simulate_batch(variants: Sequence[Scenario | dict[str, Any] | Prepared], *,
     batch_fn = loops.run_batch if pointers else loops.run_batch_specialised()
     n = p0.robot.n_dof
     ews_size = max(int(getattr(p0.estimator, "workspace_size", 1)), 1)
-    batch_fn(step, est_step, p0.has_est, p0.K, p0.dt, p0.nsub, p0.method, record_every, X,
-             stack("cstate0"), stack("params"), stack("rob_p"), stack("rob_c"), p0.pc, SC,
-             p0.refs, WEXT, stack("cmd0"), RNG, p0.bounds, meas_size(n, m), p0.n_out,
-             max(int(p0.controller.workspace_size), 1), p0.pws_size, REC, STATUS,
-             stack("eparams"), stack("estate0"), ews_size)
+    flag = np.zeros(1)
+    args = (step, est_step, p0.has_est, p0.K, p0.dt, p0.nsub, p0.method, record_every, X,
+            stack("cstate0"), stack("params"), stack("rob_p"), stack("rob_c"), p0.pc, SC,
+            p0.refs, WEXT, stack("cmd0"), RNG, p0.bounds, meas_size(n, m), p0.n_out,
+            max(int(p0.controller.workspace_size), 1), p0.pws_size, REC, STATUS,
+            stack("eparams"), stack("estate0"), ews_size, p0.record_map,
+            len(p0.all_columns or p0.columns), flag)
+    if cancel is None and progress is None:
+        batch_fn(*args)
+    else:
+        _watched(batch_fn, args, flag, STATUS, p0.K, record_every, cancel, progress, poll)
     out = []
     for j, q in enumerate(preps):
         nr = int(STATUS[j, ST_ROWS])
-        periods = q.K if STATUS[j, ST_REASON] == L.OK else int(STATUS[j, ST_K_STOP])
-        out.append(Run(q.columns, REC[j, :nr].copy(), _metadata(q, STATUS[j], periods, False)))
+        reason = int(STATUS[j, ST_REASON])
+        periods = q.K if reason == L.OK else int(STATUS[j, ST_K_STOP])
+        out.append(Run(q.columns, REC[j, :nr], _metadata(q, STATUS[j], periods,
+                                                         reason == L.INTERRUPTED)))
     return out
+
+
+def _periods_done(STATUS: np.ndarray, K: int, record_every: int) -> int:
+    """Control periods a running batch has simulated (from its recorded rows; a stopped
+    variant counts as done)."""
+    rows = STATUS[:, ST_ROWS]
+    done = np.where(STATUS[:, ST_REASON] != L.OK, K, np.minimum(rows * record_every, K))
+    return int(done.sum())
+
+
+def _watched(batch_fn: Callable[..., None], args: tuple[Any, ...], flag: np.ndarray,
+             STATUS: np.ndarray, K: int, record_every: int, cancel: Any,
+             progress: Callable[[int, int], None] | None, poll: float) -> None:
+    """Run ``batch_fn(*args)`` in a worker thread (it releases the GIL) while this thread
+    checks ``cancel`` and reports ``progress``; a set token or Ctrl-C sets ``flag``, which
+    the compiled loop polls every period, and the worker finishes what it computed."""
+    import threading
+
+    failure: list[BaseException] = []
+
+    def work() -> None:
+        try:
+            batch_fn(*args)
+        except BaseException as e:  # re-raised in the caller's thread
+            failure.append(e)
+
+    total = STATUS.shape[0] * K
+    worker = threading.Thread(target=work, name="cdprkit-batch", daemon=True)
+    worker.start()
+    interrupted = False
+    try:
+        while worker.is_alive():
+            worker.join(poll)
+            if cancel is not None and cancel.is_set():
+                flag[0] = 1.0
+            if progress is not None and worker.is_alive():
+                progress(_periods_done(STATUS, K, record_every), total)
+    except KeyboardInterrupt:
+        interrupted = True
+        flag[0] = 1.0
+        worker.join()
+    if failure:
+        raise failure[0]
+    if interrupted:
+        raise KeyboardInterrupt
+    if progress is not None:
+        progress(_periods_done(STATUS, K, record_every), total)

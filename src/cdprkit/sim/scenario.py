@@ -22,6 +22,7 @@ Every number must be finite (``.nan`` and ``.inf`` are refused, naming the field
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 from typing import Any, Literal
 
@@ -34,6 +35,9 @@ from ..model.loading import read_yaml, validate_model
 from ..model.spec import field_error
 
 SCHEMA_VERSION = 1
+#: the form of a ``record`` entry (a column or group name; the names themselves depend on the
+#: robot and controller and are checked by :func:`cdprkit.sim.prepare`)
+_RECORD_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
 
 class _Strict(BaseModel):
@@ -219,6 +223,26 @@ class Scenario(_Strict):
         "the end pose, as asked), loop (start the trajectory over; it must end where and "
         "as it starts). A trajectory that ends at rest is held in every case but loop")
     seed: int = Field(0, ge=0, description="default of sensors.seed and model_errors.seed")
+    record: list[str] | None = Field(
+        None, min_length=1, description="the recorded columns: column names (t, x, "
+        "tension_c1, ...) and column groups (pose, pose_ref, twist, twist_ref, length, "
+        "speed, tension, torque, motor_angle, motor_speed, slack, cmd, ctrl, estimate; "
+        "linkage robots: q, qd, force, cmd); t is always recorded; default: every column")
+
+    @field_validator("record")
+    @classmethod
+    def _record(cls, v: list[str] | None) -> list[str] | None:
+        if v is None:
+            return v
+        seen: set[str] = set()
+        for i, name in enumerate(v):
+            if not _RECORD_NAME.fullmatch(name):
+                raise field_error((i,), f"must be a column or group name (letters, digits, "
+                                  f"underscores), got {name!r}")
+            if name in seen:
+                raise field_error((i,), f"{name!r} is listed twice")
+            seen.add(name)
+        return v
 
     @field_validator("schema_version")
     @classmethod
