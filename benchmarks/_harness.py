@@ -33,6 +33,9 @@ class Case:
     api : ``"public"`` (the documented, validating call a user makes) or ``"kernel"`` (the
         compiled kernel or low-level path, no validation).
     check : zero-argument callable raising if ours and the peer disagree (run before timing).
+    value : zero-argument callable returning a measured figure that is not a time (e.g. a
+        peak-memory ratio); such a case is not timed: its row reports ``value`` in ``unit``.
+    unit : the unit of ``value``.
     """
 
     name: str
@@ -45,6 +48,8 @@ class Case:
     peer_threads: int = 1
     api: str = "public"
     check: Callable[[], object] | None = None
+    value: Callable[[], float] | None = None
+    unit: str = ""
 
 
 def _loop_count(timer: timeit.Timer, budget: float) -> int:

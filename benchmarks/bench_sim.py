@@ -1,6 +1,9 @@
-"""Closed-loop simulation benchmarks (issue 4): planar4 step, batch, 8-cable elastic.
+"""Closed-loop simulation benchmarks (issues 4, 11): planar4 step, batch, 8-cable elastic.
 
-Peers: a plain NumPy RK4 loop on an independent NumPy implementation of the same model and
+Peers: hand-written numba loops (``peers/sim_planar.py``: one RK4 closed loop and a
+``prange`` batch, checked to agree with ours before timing) for ``simulate`` end to end and
+``simulate_batch``; ``prepare`` on its own; the peak memory of a batch over its recorded
+output; a plain NumPy RK4 loop on an independent NumPy implementation of the same model and
 controller (:class:`NumpyPlanar`). ``scipy.integrate.solve_ivp`` per control step is an
 accuracy reference (``tests/test_benchmarks_smoke.py`` checks our run against it), not a speed
 peer. The MuJoCo case does NOT model the same system: MuJoCo's ``rollout`` integrates an
@@ -15,7 +18,8 @@ import numba
 import numpy as np
 
 from _harness import Case
-from cdprkit.sim import prepare, run_prepared, simulate_batch
+from cdprkit.sim import prepare, run_prepared, simulate, simulate_batch
+from peers.sim_planar import PlanarModel
 
 PLANAR = {"robot": "planar4", "control_rate": 1000.0, "plant": {"model": "rigid_winch"},
           "controller": {"type": "cartesian_pd", "kp": 400.0, "kd": 40.0},
@@ -176,6 +180,90 @@ def _mujoco_rollout(p, steps: int):
     return lambda: rollout.rollout(model, data, x0[None], ctrl, state=state, sensordata=sens)
 
 
+#: the end-to-end case: a 2 s circle, looped for the scenario's duration
+CIRCLE = {**PLANAR, "trajectory": {"type": "circle", "radius": 0.05, "period": 2.0},
+          "trajectory_end": "loop"}
+
+
+def _loop_peer(p):
+    """The numba RK4 loop peer on ``p``'s inputs: a zero-argument callable and its output
+    array (K, 4 + m: state and commanded tensions per period)."""
+    model = PlanarModel(p)
+    rec = np.empty((p.K, 4 + model.m))
+    return (lambda: model.loop(p.x0, p.refs, p.wext, p.dt, rec)), rec
+
+
+def _check_loop(run, rec) -> None:
+    """The peer's states and commands equal ours (an independent implementation of the same
+    model and controller: round-off only)."""
+    ours = np.column_stack([run["x"], run["y"], run["v_x"], run["v_y"]])
+    if np.abs(ours[-1] - ours[0]).max() < 1e-3:
+        raise AssertionError("the compared run does not move")
+    np.testing.assert_allclose(rec[:, :4], ours, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(rec[:, 4:], run.signals("cmd_"), rtol=1e-9, atol=1e-7)
+
+
+def _batch_variants(count: int, duration: float) -> list[dict]:
+    return [{**CIRCLE, "duration": duration, "record": ["x", "y", "v_x", "v_y", "cmd"],
+             "controller": {"type": "cartesian_pd", "kp": 300.0 + i, "kd": 40.0 + 0.1 * i}}
+            for i in range(count)]
+
+
+def _dotted(gains: list[dict]) -> list[dict]:
+    return [{f"controller.{k}": v for k, v in g.items()} for g in gains]
+
+
+def _batch_peer(preps):
+    """The numba ``prange`` batch peer on the variants' inputs (gains per variant)."""
+    p0 = preps[0]
+    model = PlanarModel(p0)
+    X0 = np.ascontiguousarray(np.stack([q.x0 for q in preps]))
+    KP = np.ascontiguousarray(np.stack([q.params[0:2] for q in preps]))
+    KD = np.ascontiguousarray(np.stack([q.params[2:4] for q in preps]))
+    REC = np.empty((len(preps), p0.K, 4 + model.m))
+    return (lambda: model.batch(X0, p0.refs, p0.wext, p0.dt, KP, KD, REC)), REC
+
+
+def _check_batch(runs, REC) -> None:
+    for j, r in enumerate(runs):
+        ours = np.column_stack([r["x"], r["y"], r["v_x"], r["v_y"]])
+        np.testing.assert_allclose(REC[j, :, :4], ours, rtol=0, atol=1e-10)
+        np.testing.assert_allclose(REC[j, :, 4:], r.signals("cmd_"), rtol=1e-9, atol=1e-7)
+
+
+def _clear_prepare_caches() -> None:
+    """Forget what ``prepare`` remembers between calls (the first preparation's cost)."""
+    from cdprkit.dynamics import plants
+    from cdprkit.model import packing
+    from cdprkit.sim import loop
+
+    loop._SHARED.clear()
+    loop._ROBOTS.clear()
+    plants._LIMITS.clear()
+    packing._PACKED.clear()
+
+
+def batch_memory_ratio(count: int, duration: float, record_every: int = 1) -> float:
+    """Peak memory (tracemalloc, every NumPy allocation) of ``simulate_batch`` of ``count``
+    planar4 scenario dicts of ``duration`` s recording every column at ``record_every``,
+    over the bytes of the recorded output (the runs' ``data``)."""
+    import gc
+    import tracemalloc
+
+    variants = [{**CIRCLE, "duration": duration,
+                 "controller": {"type": "cartesian_pd", "kp": 300.0 + i, "kd": 40.0}}
+                for i in range(count)]
+    gc.collect()
+    tracemalloc.start()
+    try:
+        runs = simulate_batch(variants, record_every=record_every)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    out = sum(r.data.nbytes for r in runs)
+    return peak / out
+
+
 def cases(quick: bool) -> list[Case]:
     steps = 2000 if quick else 20000
     p = _planar((steps - 1) / 1000.0)
@@ -192,7 +280,52 @@ def cases(quick: bool) -> list[Case]:
     pe = prepare({**ELASTIC, "duration": (el_steps - 1) / 1000.0})
     run_prepared(pe)
     mj = _mujoco_rollout(pe, el_steps)
-    return [
+    threads = numba.get_num_threads()
+    # simulate end to end (scenario dict in, Run out) against the numba RK4 loop peer
+    dur = 1.999 if quick else 9.999
+    e2e = {**CIRCLE, "duration": dur}
+    pe2e = prepare(e2e)
+    loop_peer, loop_rec = _loop_peer(pe2e)
+    # the batch: N variants differing in gains, against the numba prange peer
+    nb, bdur = (64, 1.999) if quick else (256, 9.999)
+    bvars = _batch_variants(nb, bdur)
+    bpreps = [prepare(v) for v in bvars]
+    batch_peer, batch_rec = _batch_peer(bpreps)
+    base = bpreps[0]
+    gains = [{"kp": 300.0 + i, "kd": 40.0 + 0.1 * i} for i in range(nb)]
+    simulate_batch(bpreps[:2])  # compile
+    mem_n, mem_dur = (64, 1.999) if quick else (256, 9.999)
+    peer_cases = [
+        Case("sim.planar4_simulate_vs_numba_loop", lambda: simulate(e2e),
+             peer="numba RK4 loop (benchmarks/peers/sim_planar.py)", peer_fn=loop_peer,
+             items=pe2e.K, target="ours <= 1.5x the peer's time (ratio >= 0.67)",
+             check=lambda: (loop_peer(), _check_loop(simulate(e2e), loop_rec))),
+        Case("sim.planar4_run_prepared_vs_numba_loop", lambda: run_prepared(pe2e),
+             peer="numba RK4 loop (benchmarks/peers/sim_planar.py)", peer_fn=loop_peer,
+             items=pe2e.K, target="ratio >= 0.67", api="kernel",
+             check=lambda: (loop_peer(), _check_loop(run_prepared(pe2e), loop_rec))),
+        Case(f"sim.planar4_batch{nb}_dicts_vs_numba_prange",
+             lambda: simulate_batch(bvars), peer="numba prange batch (peers/sim_planar.py)",
+             peer_fn=batch_peer, items=nb * base.K, target="ratio >= 1.0",
+             threads=threads, peer_threads=threads,
+             check=lambda: (batch_peer(), _check_batch(simulate_batch(bvars), batch_rec))),
+        Case(f"sim.planar4_batch{nb}_with_params_vs_numba_prange",
+             lambda: simulate_batch([base.with_params(g) for g in _dotted(gains)]),
+             peer="numba prange batch (peers/sim_planar.py)", peer_fn=batch_peer,
+             items=nb * base.K, target="ratio >= 1.0", threads=threads,
+             peer_threads=threads,
+             check=lambda: (batch_peer(), _check_batch(
+                 simulate_batch([base.with_params(g) for g in _dotted(gains)]), batch_rec))),
+        Case("sim.prepare_planar4_10s", lambda: prepare({**CIRCLE, "duration": 10.0}),
+             target="<= 500 us (a library robot)"),
+        Case("sim.prepare_planar4_10s_first", lambda: (_clear_prepare_caches(), prepare(
+            {**CIRCLE, "duration": 10.0})), target="the first preparation (caches empty)"),
+        Case(f"sim.planar4_batch{mem_n}_peak_memory_over_output", lambda: None,
+             value=lambda: batch_memory_ratio(mem_n, mem_dur), unit="x",
+             items=mem_n * round(mem_dur * 1000 + 1), threads=threads,
+             target="<= 1.3x (record_every=1, every column; tracemalloc)"),
+    ]
+    return peer_cases + [
         Case("sim.planar4_closed_loop_step", lambda: run_prepared(p), items=steps,
              target="<= 1 us/step"),
         Case("sim.planar4_vs_numpy_rk4", lambda: run_prepared(ps), peer="numpy RK4 loop",

@@ -19,7 +19,9 @@ def _us(x: float | None, items: int) -> str:
 
 
 def table(rows: list[dict[str, object]]) -> str:
-    """One markdown row per case: per-item medians, paired ratio, threads, api, target."""
+    """One markdown row per case: per-item medians, paired ratio, threads, api, target (a
+    case measuring another figure, e.g. a memory ratio, shows its value and unit instead of
+    a time)."""
     out = ["| case | api | ours (µs/item) | peer | peer (µs/item) | ratio (median of pairs) "
            "| threads ours/peer | target |", "|---|---|---|---|---|---|---|---|"]
     for r in rows:
@@ -28,7 +30,9 @@ def table(rows: list[dict[str, object]]) -> str:
         assert isinstance(th, dict)
         threads = f"{th.get('ours', '-')}/{th.get('peer') or '-'}"
         ratio = r.get("ratio")
-        out.append(f"| `{r['name']}` | {r.get('api', '')} | {_us(r['ours_us'], items)} "  # type: ignore[arg-type]
+        ours = (_us(r["ours_us"], items) if r.get("value") is None  # type: ignore[arg-type]
+                else f"{r['value']:.3g} {r.get('unit') or ''}".strip())
+        out.append(f"| `{r['name']}` | {r.get('api', '')} | {ours} "
                    f"| {r.get('peer') or '-'} | {_us(r.get('peer_us'), items)} "  # type: ignore[arg-type]
                    f"| {'-' if ratio is None else format(ratio, '.2f') + '×'} | {threads} "
                    f"| {r.get('target') or ''} |")

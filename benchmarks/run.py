@@ -10,7 +10,9 @@ only a case that raises (a disagreeing peer included) gives a non-zero exit code
 
 ``--json`` prints one JSON list of objects with keys ``name``, ``ours_us``, ``peer``,
 ``peer_us``, ``ratio``, ``items``, ``target``, ``threads`` (``{"ours": k, "peer": j}``) and
-``api`` (``"public"`` or ``"kernel"``) and nothing else on stdout.
+``api`` (``"public"`` or ``"kernel"``) and nothing else on stdout; a case that measures a
+figure other than a time (a peak-memory ratio) has ``ours_us`` null and ``value`` and
+``unit`` instead.
 """
 
 from __future__ import annotations
@@ -43,6 +45,11 @@ def discover(quick: bool, pattern: str | None = None) -> list[Case]:
 def run_case(case: Case, quick: bool) -> dict[str, object]:
     if case.check is not None:
         case.check()
+    if case.value is not None:  # a measured figure, not a time
+        return {"name": case.name, "ours_us": None, "peer": case.peer or None, "peer_us": None,
+                "ratio": None, "items": case.items, "target": case.target,
+                "threads": {"ours": case.threads, "peer": None}, "api": case.api,
+                "value": float(case.value()), "unit": case.unit}
     if case.peer_fn is not None:
         o, p, ratio = time_pair(case.ours, case.peer_fn, quick=quick)
         ours, peer_us = o * 1e6, p * 1e6
@@ -65,10 +72,12 @@ def print_table(rows: list[dict[str, object]]) -> None:
     body = []
     for r in rows:
         rate = r["items"] / (r["ours_us"] * 1e-6) if r.get("ours_us") else None
+        ours = (_fmt(r.get("ours_us")) if r.get("value") is None
+                else f"{r['value']:.3g} {r.get('unit', '')}".strip())
         th = r.get("threads") or {}
         threads = f"{th.get('ours', '-')}/{th['peer']}" if th.get("peer") else str(
             th.get("ours", "-"))
-        body.append([str(r["name"]), str(r.get("api", "")), _fmt(r.get("ours_us")),
+        body.append([str(r["name"]), str(r.get("api", "")), ours,
                      _fmt(r.get("peer")), _fmt(r.get("peer_us")), _fmt(r.get("ratio"), ".2f"),
                      threads, _fmt(rate, ".3g"), str(r.get("target") or "")])
     try:

@@ -135,10 +135,15 @@ def run_metrics(run: Run, dof_names: tuple[str, ...]) -> dict[str, Any]:
     """Tracking metrics (``cdprkit.analysis.metrics.tracking_metrics``) + events."""
     out: dict[str, Any] = {"events": run.events, "termination": run.termination}
     if len(run) >= 2:
-        ref = np.stack([run[f"{d}_ref"] for d in dof_names], axis=1)
-        act = np.stack([run[d] for d in dof_names], axis=1)
-        if np.all(np.isfinite(act)):
-            out["tracking"] = tracking_metrics(run.t, ref, act, list(dof_names))
+        need = [f"{d}_ref" for d in dof_names] + list(dof_names)
+        missing = [c for c in need if c not in run.columns]
+        if missing:  # a run recording fewer columns (the scenario's `record` list)
+            out["not_computed"] = {"tracking": f"needs {', '.join(missing)} (not recorded)"}
+        else:
+            ref = np.stack([run[f"{d}_ref"] for d in dof_names], axis=1)
+            act = np.stack([run[d] for d in dof_names], axis=1)
+            if np.all(np.isfinite(act)):
+                out["tracking"] = tracking_metrics(run.t, ref, act, list(dof_names))
         tens = run.signals("tension_")
         if tens.size:  # cable robots (a linkage robot records actuator forces instead)
             out["min_tension"] = float(np.min(tens))

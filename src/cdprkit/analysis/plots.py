@@ -147,21 +147,30 @@ def run_figures(run: Run, dof_names: tuple[str, ...]) -> dict[str, Figure]:
     ``tracking.png``: each DOF against its reference; ``tensions.png`` and ``lengths.png``:
     the cable signals (``tension_*``, N; ``length_*``, m) against time.
     """
-    fig = _figure(figsize=(7, 1.8 * len(dof_names) + 1))
-    axes = fig.subplots(len(dof_names), 1, sharex=True, squeeze=False)
-    for ax, dname in zip(axes[:, 0], dof_names, strict=True):
-        ax.plot(run.t, run[f"{dname}_ref"], "--", label="reference")
-        ax.plot(run.t, run[dname], label="actual")
-        ax.set_ylabel(dname)
-    axes[0, 0].legend(loc="best")
-    axes[-1, 0].set_xlabel("t (s)")
-    fig.tight_layout()
-    out = {"tracking.png": fig}
+    out: dict[str, Figure] = {}
+    # a run recording fewer columns (its scenario's `record` list) has fewer figures
+    reduced = (run.metadata.get("scenario") or {}).get("record") is not None
+    plotted = [d for d in dof_names if d in run.columns or f"{d}_ref" in run.columns]
+    if plotted:
+        fig = _figure(figsize=(7, 1.8 * len(plotted) + 1))
+        axes = fig.subplots(len(plotted), 1, sharex=True, squeeze=False)
+        for ax, dname in zip(axes[:, 0], plotted, strict=True):
+            if f"{dname}_ref" in run.columns:
+                ax.plot(run.t, run[f"{dname}_ref"], "--", label="reference")
+            if dname in run.columns:
+                ax.plot(run.t, run[dname], label="actual")
+            ax.set_ylabel(dname)
+        axes[0, 0].legend(loc="best")
+        axes[-1, 0].set_xlabel("t (s)")
+        fig.tight_layout()
+        out["tracking.png"] = fig
     for prefix, label, fname in (("tension_", "tension (N)", "tensions.png"),
                                  ("length_", "length (m)", "lengths.png")):
+        cols = [c for c in run.columns if c.startswith(prefix)]
+        if not cols and reduced:
+            continue
         fig = _figure(figsize=(7, 3))
         ax = fig.subplots()
-        cols = [c for c in run.columns if c.startswith(prefix)]
         for c in cols:
             ax.plot(run.t, run[c], label=c.removeprefix(prefix))
         ax.set_xlabel("t (s)")

@@ -185,7 +185,11 @@ def load_run(path: str | Path) -> RunData:
     else:
         raise InputError(f"{p}: no such run directory or CSV file")
     if not axes:
-        raise InputError(f"{p}: no reference columns ('<axis>_ref' next to '<axis>')")
+        lone = [c for c in columns if f"{c}_ref" not in columns and c != "t"
+                and not c.startswith(("v_", "w_")) and "_" not in c]
+        hint = (f"; {', '.join(f'{c}_ref' for c in lone)} missing (the run's scenario did "
+                "not record them: add pose_ref to its `record` list)" if lone else "")
+        raise InputError(f"{p}: no reference columns ('<axis>_ref' next to '<axis>'){hint}")
     run = RunData(name=name, path=p, t=t, columns=columns, axes=axes, info=info)
     run.metrics = tracking_metrics(t, run.reference(), run.actual(), axes)
     vel = _velocity_metrics(t, columns)

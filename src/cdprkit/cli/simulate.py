@@ -117,8 +117,13 @@ def _kept(run: Run, rows: int, p: Prepared) -> Run:
 
     kept = RunCls(run.columns, run.data[:rows], dict(run.metadata))
     r = p.robot
-    kept.metadata["events"] = events_from_rows(kept.signals("tension_"),
-                                               kept.signals("slack_"), r.t_min, r.t_max)
+    need = [f"{s}_{c}" for s in ("tension", "slack") for c in r.cable_names]
+    if all(c in kept.columns for c in need):
+        kept.metadata["events"] = events_from_rows(kept.signals("tension_"),
+                                                   kept.signals("slack_"), r.t_min, r.t_max)
+    else:  # not recorded (the scenario's `record` list): the loop's counts, said so
+        kept.metadata["events"] = {**run.events, "note": "counted by the loop up to the "
+                                   "interrupt (tension and slack were not recorded)"}
     kept.metadata["termination"] = {**run.termination, "steps": rows,
                                     "time": float(kept.t[-1]) if rows else 0.0}
     return kept

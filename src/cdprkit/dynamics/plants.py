@@ -322,6 +322,26 @@ def _refuse_step(plant: PlantConfig, dt: float, nsub: int, hmax: float, what: st
         warnings.warn(msg, RuntimeWarning, stacklevel=4)
 
 
+_LIMITS: dict[tuple[object, ...], tuple[Robot, float]] = {}
+
+
+def _step_limit(limit, robot: Robot, pose: np.ndarray, integrator: str,
+                actuator: ActuatorConfig | None = None, servo: bool = False) -> float:
+    """``limit(robot, pose, integrator, actuator, servo)`` remembered per robot object, pose
+    and settings (a pure function of them; the eigenvalue analysis took most of a
+    :func:`cdprkit.sim.prepare`, and the variants of a batch share it)."""
+    key = (limit, id(robot), np.asarray(pose, float).tobytes(), integrator,
+           None if actuator is None else actuator.model_dump_json(), servo)
+    hit = _LIMITS.get(key)
+    if hit is not None and hit[0] is robot:  # the robot object itself (an id may be reused)
+        return hit[1]
+    value = limit(robot, pose, integrator, actuator, servo)
+    if len(_LIMITS) > 256:
+        _LIMITS.clear()
+    _LIMITS[key] = (robot, value)
+    return value
+
+
 def check_step(robot: Robot, pose: np.ndarray, plant: PlantConfig, dt: float, *,
                actuator: ActuatorConfig | None = None, servo: bool = False) -> int:
     """Number of substeps per control period; refuses (or warns about) unstable steps.
@@ -348,12 +368,13 @@ def check_step(robot: Robot, pose: np.ndarray, plant: PlantConfig, dt: float, *,
         what = "cable stiffness (elastic plant)"
     if plant.stable_step == "off" and plant.substeps != "auto":
         return int(plant.substeps)
-    hmax = limit(robot, pose, plant.integrator, actuator, servo)
+    hmax = _step_limit(limit, robot, pose, plant.integrator, actuator, servo)
     if plant.substeps == "auto":
         return max(1, math.ceil(dt / hmax)) if math.isfinite(hmax) else 1
     nsub = int(plant.substeps)
     hint = ""
-    if servo and dt / nsub > hmax and dt / nsub <= limit(robot, pose, plant.integrator):
+    if servo and dt / nsub > hmax and dt / nsub <= _step_limit(limit, robot, pose,
+                                                                plant.integrator):
         # the plant alone is stable at this step: the servo gains are the cause
         what = _servo_text(actuator or ActuatorConfig(), plant.model)
         hint = ", lower actuator.kd / actuator.kp"

@@ -39,6 +39,22 @@ def pack_robot(robot: Robot) -> np.ndarray:
     winch_inertia | winch_damping | gear_ratio | t_min | t_max | home_lengths | stiffness_EA |
     cable_damping (m each) | lower (n) | upper (n) | home_pose (n)``, SI units.
     """
+    hit = _PACKED.get(id(robot))
+    if hit is not None and hit[0] is robot:  # the frozen robot packs to the same vector
+        return hit[1].copy()
+    out = _pack_robot(robot)
+    if len(_PACKED) > 64:
+        _PACKED.clear()
+    _PACKED[id(robot)] = (robot, out)
+    return out.copy()
+
+
+#: packed vectors of recently packed robots (id -> (robot, vector)); ``prepare`` packs the
+#: same frozen robot for every run and variant
+_PACKED: dict[int, tuple[Robot, np.ndarray]] = {}
+
+
+def _pack_robot(robot: Robot) -> np.ndarray:
     n, m = robot.n_dof, robot.n_cables
     values = {f: getattr(robot, f) for f in ROB_CABLE_FIELDS}
     return ROB.pack(n, m, motion=robot.motion.code, n=n, m=m, mass=robot.mass, com=robot.com,

@@ -17,6 +17,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -272,12 +273,84 @@ def _reference(sc: Scenario, robot: Robot, times: np.ndarray) -> np.ndarray:
         q = np.asarray(sc.initial.pose if sc.initial.pose is not None else robot.home_pose)
         refs[:, :n] = q
         return refs
-    from ..trajectory import build_trajectory
-
-    traj = build_trajectory(sc.trajectory, robot)
+    traj = _trajectory(sc, robot)
     pose, vel, acc = traj.evaluate(reference_times(sc, traj, times))
     refs[:, :n], refs[:, n:2 * n], refs[:, 2 * n:] = pose, vel, acc
     return refs
+
+
+def _trajectory(sc: Scenario, robot: Robot) -> Any:
+    from ..trajectory import build_trajectory
+
+    return build_trajectory(sc.trajectory, robot)
+
+
+#: the arrays :func:`prepare` derives from the scenario alone, shared by every preparation
+#: with the same inputs (variants of a batch, repeated runs): the reference (with its bounds
+#: check passed), the disturbance, the control times. Entries hold the robot object they
+#: were made for (a key holds its ``id``). The arrays are shared: never write to them.
+_SHARED: dict[tuple[Any, ...], tuple[Any, ...]] = {}
+
+
+def _shared(key: tuple[Any, ...], robot: Robot | None, make: Callable[[], Any]) -> Any:
+    hit = _SHARED.get(key)
+    if hit is not None and hit[0] is robot:
+        return hit[1]
+    value = make()
+    if len(_SHARED) > 128:
+        _SHARED.clear()
+    _SHARED[key] = (robot, value)
+    return value
+
+
+def _times(K: int, dt: float) -> np.ndarray:
+    return _shared(("times", K, dt), None, lambda: np.arange(K) * dt)
+
+
+def _checked_reference(sc: Scenario, robot: Robot, times: np.ndarray, dt: float
+                       ) -> np.ndarray:
+    """The reference (K, 3n) of ``sc`` at ``times``, its poses checked against the robot's
+    bounds (:func:`_check_in_bounds`), remembered per (robot, trajectory spec,
+    ``trajectory_end``, ``dt``, K); a remembered one repeats :func:`reference_times`'s
+    warning, so every call warns alike."""
+    if sc.trajectory is None:
+        key = ("hold", id(robot), None if sc.initial.pose is None else tuple(sc.initial.pose),
+               times.shape[0], dt)
+    else:
+        import json
+
+        key = ("traj", id(robot), json.dumps(sc.trajectory, sort_keys=True, default=str),
+               sc.trajectory_end, times.shape[0], dt)
+        hit = _SHARED.get(key)
+        if hit is not None and hit[0] is robot:
+            traj, refs = hit[1]
+            # the same key gave no refusal; a warning (trajectory_end: warn, a duration
+            # outlasting the trajectory) is given again, every time
+            if (sc.trajectory_end == "warn"
+                    and sc.duration > float(traj.duration) + 0.5 / sc.control_rate):
+                reference_times(sc, traj, times)
+            return refs
+
+    def make() -> Any:
+        refs = np.ascontiguousarray(_reference(sc, robot, times))
+        n = robot.n_dof
+        _check_in_bounds(robot, refs, refs[0, :n], dt, False)
+        return refs if sc.trajectory is None else (_trajectory(sc, robot), refs)
+
+    out = _shared(key, robot, make)
+    return out if sc.trajectory is None else out[1]
+
+
+def _shared_wrench(sc: Scenario, n: int, times: np.ndarray) -> np.ndarray:
+    """:func:`_wrench`, remembered per disturbance section (except a ``file`` table, read
+    every time: the file may change)."""
+    d = sc.disturbance
+    if d.file is not None:
+        return np.ascontiguousarray(_wrench(sc, n, times))
+    none = d.wrench is None and d.amplitude is None  # the default: no disturbance
+    key = ("wrench", "none" if none else d.model_dump_json(), n, times.shape[0],
+           float(times[1] - times[0]) if times.shape[0] > 1 else 0.0)
+    return _shared(key, None, lambda: np.ascontiguousarray(_wrench(sc, n, times)))
 
 
 def _wrench(sc: Scenario, n: int, times: np.ndarray) -> np.ndarray:
@@ -379,6 +452,7 @@ def _check_in_bounds(robot: Robot, refs: np.ndarray, q0: np.ndarray, dt: float,
 
 
 _ROBOTS: dict[tuple[str, int, int], Robot] = {}
+_LIBRARY: dict[str, Path] = {}  # library robot name -> its file
 
 
 def _robot(name: str) -> Robot:
@@ -389,11 +463,12 @@ def _robot(name: str) -> Robot:
     s = str(name)
     path = Path(s) if s.endswith((".yaml", ".yml")) or "/" in s or Path(s).is_file() else None
     try:
-        path = path if path is not None else library_path(s)
+        if path is None:  # a library name: its file stays where it is
+            path = _LIBRARY.get(s) or _LIBRARY.setdefault(s, library_path(s))
         st = path.stat()
     except (OSError, CdprError):
         return load_robot(name)  # its own error
-    key = (str(path.resolve()), st.st_mtime_ns, st.st_size)
+    key = (os.path.abspath(path), st.st_mtime_ns, st.st_size)
     robot = _ROBOTS.get(key)
     if robot is None:
         if len(_ROBOTS) > 64:
@@ -426,12 +501,16 @@ def prepare(scenario: Scenario | dict[str, Any], robot: Robot | None = None,
     _check_needs(ctrl, est, _provided(sc.sensors))
     dt = 1.0 / sc.control_rate
     K = _periods(sc, n, m, len(ctrl.aux_names) + (0 if est is None else 2 * n))
-    times = np.arange(K) * dt
-    refs = np.ascontiguousarray(_reference(sc, robot, times))
-    q0 = np.asarray(sc.initial.pose, float) if sc.initial.pose is not None else refs[0, :n]
-    if q0.shape != (n,):
-        raise SimulationError(f"initial.pose needs {n} values ({', '.join(robot.dof_names)})")
-    _check_in_bounds(robot, refs, q0, dt, sc.initial.pose is not None)
+    times = _times(K, dt)
+    if sc.initial.pose is not None:  # checked before the reference, as it always was
+        q0 = np.asarray(sc.initial.pose, float)
+        if q0.shape != (n,):
+            raise SimulationError(f"initial.pose needs {n} values "
+                                  f"({', '.join(robot.dof_names)})")
+        _check_in_bounds(robot, np.zeros((0, 3 * n)), q0, dt, True)
+    refs = _checked_reference(sc, robot, times, dt)  # (the reference's bounds checked)
+    if sc.initial.pose is None:
+        q0 = refs[0, :n]
     if sc.initial.twist is not None:
         nu0 = np.asarray(sc.initial.twist, float)
         if nu0.shape != (n,):
@@ -452,7 +531,7 @@ def prepare(scenario: Scenario | dict[str, Any], robot: Robot | None = None,
     span = robot.upper - robot.lower
     marg = sc.stop.bounds_margin * span
     bounds = np.ascontiguousarray(np.stack([robot.lower - marg, robot.upper + marg]))
-    wext = np.ascontiguousarray(_wrench(sc, n, times))
+    wext = _shared_wrench(sc, n, times)
     x0, pc, rob_p, rob_c, cmd0 = plant.x0, plant.pc, plant.rob_p, plant.rob_c, plant.cmd0
     # initial states from the first *measured* sample (what the sensors deliver at k = 0:
     # the loop's first measurement draws the same noise from the same seed)
