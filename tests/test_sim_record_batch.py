@@ -40,6 +40,7 @@ def test_record_list_keeps_the_asked_columns_bit_identical():
     np.testing.assert_array_equal(small.data, _subset(full, small.columns))
     np.testing.assert_array_equal(simulate(sc, compiled=False).data, small.data)
     # groups and single columns, kept in the record row's order, t always first
+    full = simulate(BASE)
     run = simulate(_sc(record=["ctrl", "cmd_c2", "pose_ref"]))
     assert run.columns[:3] == ["t", "x_ref", "y_ref"] and "cmd_c2" in run.columns
     assert all(c in run.columns for c in full.columns if c.startswith("ctrl_"))
@@ -95,8 +96,9 @@ def test_batch_returns_views_of_one_array_without_nan_rows():
                 for kp in (200.0, 400.0)]
     variants.append(_sc(initial={"pose": [0.02, -0.01], "twist": [80.0, 0.0]}))  # diverges
     runs = simulate_batch(variants)
-    assert all(np.shares_memory(runs[0].data, r.data) for r in runs[1:])
-    assert runs[0].data.base is runs[2].data.base
+    whole = runs[0].data.base  # one (N, rows, columns) array; each run a view of it
+    assert whole.ndim == 3 and all(r.data.base is whole for r in runs)
+    assert all(np.shares_memory(whole, r.data) for r in runs)
     for v, r in zip(variants, runs, strict=True):
         single = simulate(v)
         np.testing.assert_array_equal(r.data, single.data)

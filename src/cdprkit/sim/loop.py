@@ -958,6 +958,8 @@ def _watched(batch_fn: Callable[..., None], args: tuple[Any, ...], flag: np.ndar
             failure.append(e)
 
     total = STATUS.shape[0] * K
+    if cancel is not None and cancel.is_set():  # cancelled before it starts: no period runs
+        flag[0] = 1.0
     worker = threading.Thread(target=work, name="cdprkit-batch", daemon=True)
     worker.start()
     interrupted = False
