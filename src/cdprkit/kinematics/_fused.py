@@ -91,20 +91,52 @@ def _motor_angles(C: np.ndarray, L: np.ndarray, MA: np.ndarray) -> bool:
 
 
 @njit(cache=True)
-def ik_one(motion: int, q: np.ndarray, C: np.ndarray, lo: np.ndarray, hi: np.ndarray,
-           check: bool, L: np.ndarray, U: np.ndarray, W: np.ndarray, MA: np.ndarray) -> int:
+def ik_one(motion: int, point: bool, q: np.ndarray, K: np.ndarray, check: bool,
+           L: np.ndarray, U: np.ndarray, W: np.ndarray, MA: np.ndarray) -> int:
     """Validated IK of one pose ``q`` (n,): lengths, unit vectors, ``W`` and motor angles.
 
-    Returns :data:`OK`, or :data:`FALLBACK` for a non-finite or out-of-bounds pose or a
-    singular pose (outputs then undefined).
+    Parameters
+    ----------
+    motion : motion code (0-3). point : no cable has a pulley (then the frame stays in
+        registers, :func:`_point_pose`; otherwise the general cable model ``ik_into``).
+    q : (n,) pose. K : (2 n + 19 m,) the packed constants :func:`pack_constants`
+        (bounds, then ``C``): one array argument instead of three, since every array argument
+        costs the call about 0.1 us of unboxing.
+    check : test the bounds. L, U, W, MA : (m,), (m, 3), (n, m), (m,) out.
+
+    Returns
+    -------
+    :data:`OK`, or :data:`FALLBACK` for a non-finite or out-of-bounds pose or a singular pose
+    (outputs then undefined).
     """
+    n = q.shape[0]
+    m = L.shape[0]
+    lo = K[:n]
+    hi = K[n:2 * n]
+    C = K[2 * n:].reshape((m, CONST_COLS))
     if not _pose_ok(q, lo, hi, check):
         return FALLBACK
+    if point:  # the motion a literal of each branch: no per-cable branches
+        if motion == 3:
+            ok = _point_pose(3, q, C, L, U, W, MA)
+        elif motion == 2:
+            ok = _point_pose(2, q, C, L, U, W, MA)
+        elif motion == 1:
+            ok = _point_pose(1, q, C, L, U, W, MA)
+        else:
+            ok = _point_pose(0, q, C, L, U, W, MA)
+        return OK if ok else FALLBACK
     p = np.empty(3)
     R = np.empty((3, 3))
     bw = np.empty(3)
     ik_into(motion, q, C, L, U, W, p, R, bw)
     return OK if _motor_angles(C, L, MA) else FALLBACK
+
+
+def pack_constants(lower: np.ndarray, upper: np.ndarray, C: np.ndarray) -> np.ndarray:
+    """``K`` of :func:`ik_one`: ``[lower (n), upper (n), C (m x 19, row by row)]``, float64."""
+    return np.concatenate([np.asarray(lower, float).ravel(), np.asarray(upper, float).ravel(),
+                           np.ascontiguousarray(C, dtype=float).ravel()])
 
 
 @njit(cache=True)
@@ -320,4 +352,4 @@ def fk_one(motion: int, lengths: np.ndarray, guess: np.ndarray, geom: np.ndarray
 
 
 __all__ = ["CONST_COLS", "FALLBACK", "OK", "batch_kernel", "fk_one", "ik_one",
-           "ik_serial_checked"]
+           "ik_serial_checked", "pack_constants"]

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import NamedTuple
 
 import numpy as np
 
@@ -32,9 +33,12 @@ PARALLEL_THRESHOLD = 2048
 _F64 = np.dtype(np.float64)
 
 
-@dataclass(frozen=True)
-class IKResult:
+class IKResult(NamedTuple):
     """Inverse kinematics of a batch of poses (leading dimensions ``...``).
+
+    An immutable named tuple (``L, U, W, MA = ik(robot, q)`` unpacks it): built in one
+    ``tuple.__new__``, a fraction of a frozen dataclass's ``__init__``, which cost about as
+    much as the one-pose kernel.
 
     Attributes
     ----------
@@ -50,19 +54,13 @@ class IKResult:
     motor_angles: np.ndarray
 
 
-_new = object.__new__
+_tuple_new = tuple.__new__
+_empty = np.empty
 
 
 def _ik_result(L: np.ndarray, U: np.ndarray, W: np.ndarray, MA: np.ndarray) -> IKResult:
-    """``IKResult(L, U, W, MA)`` without the frozen-dataclass ``__init__`` (one
-    ``object.__setattr__`` per field, about as long as the one-pose kernel): the same object."""
-    r = _new(IKResult)
-    d = r.__dict__
-    d["lengths"] = L
-    d["unit_vectors"] = U
-    d["structure_matrix"] = W
-    d["motor_angles"] = MA
-    return r
+    """``IKResult(L, U, W, MA)`` without the generated ``__new__``: the same object."""
+    return _tuple_new(IKResult, (L, U, W, MA))
 
 
 @dataclass(frozen=True, eq=False)
@@ -72,7 +70,8 @@ class RobotConstants:
     (numba types a read-only array apart and dispatches it through a slow path; the robot's
     arrays are read-only.) ``C`` (m, 19): geometry, home lengths, gear ratios, drum radii (see
     :mod:`cdprkit.kinematics._fused`); ``point``: no cable has a pulley; ``home``: home pose;
-    ``shape``, ``u_shape``, ``w_shape``: the shapes (n,), (m, 3), (n, m).
+    ``shape``, ``u_shape``, ``w_shape``: the shapes (n,), (m, 3), (n, m); ``K``: bounds and
+    ``C`` packed in one array for the one-pose kernel (:func:`~._fused.pack_constants`).
     Never modified: the fused kernels only read them.
     """
 
@@ -87,6 +86,7 @@ class RobotConstants:
     home: np.ndarray
     u_shape: tuple[int, int]
     w_shape: tuple[int, int]
+    K: np.ndarray
 
 
 @lru_cache(maxsize=256)
@@ -98,10 +98,11 @@ def robot_constants(robot: Robot) -> RobotConstants:
     C[:, 16] = np.broadcast_to(robot.home_lengths, (m,))
     C[:, 17] = np.broadcast_to(robot.gear_ratio, (m,))
     C[:, 18] = np.broadcast_to(robot.drum_radius, (m,))
-    return RobotConstants(robot.motion.code, n, m, (n,), C, np.array(robot.lower, float),
-                          np.array(robot.upper, float),
+    lower, upper = np.array(robot.lower, float), np.array(robot.upper, float)
+    return RobotConstants(robot.motion.code, n, m, (n,), C, lower, upper,
                           bool(np.all(robot.geom[:, 6] <= 0.0)),
-                          np.array(robot.home_pose, float), (m, 3), (n, m))
+                          np.array(robot.home_pose, float), (m, 3), (n, m),
+                          F.pack_constants(lower, upper, C))
 
 
 def _ik_batch_fast(c: RobotConstants, q: np.ndarray, check: bool) -> IKResult | None:
@@ -196,12 +197,12 @@ def ik(robot: Robot, poses: object, *, check_bounds: bool = True) -> IKResult:
     if q is not None and q.flags.c_contiguous:
         c = robot_constants(robot)
         if q.shape == c.shape:  # one pose, inline: this path is the one of tight loops
-            L = np.empty(c.m)
-            U = np.empty(c.u_shape)
-            W = np.empty(c.w_shape)
-            MA = np.empty(c.m)
-            if F.ik_one(c.code, q, c.C, c.lower, c.upper, check_bounds, L, U, W, MA) == F.OK:
-                return _ik_result(L, U, W, MA)
+            L = _empty(c.m)
+            U = _empty(c.u_shape)
+            W = _empty(c.w_shape)
+            MA = _empty(c.m)
+            if F.ik_one(c.code, c.point, q, c.K, check_bounds, L, U, W, MA) == 0:  # OK
+                return _tuple_new(IKResult, (L, U, W, MA))
         else:
             res = _ik_batch_fast(c, q, check_bounds)
             if res is not None:
