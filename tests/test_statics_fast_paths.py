@@ -25,9 +25,13 @@ def _same(a, b) -> None:
     assert a.as_dict().keys() == b.as_dict().keys()
 
 
+def _refuse(*args, **kwargs):
+    raise TypeError("refused")  # what the dispatcher of the fused kernel raises for other types
+
+
 def _general(monkeypatch, fn, *args, **kwargs):
     with monkeypatch.context() as mp:
-        mp.setattr(T, "_solve_fast", lambda *a, **k: None)
+        mp.setattr(T.SF, "solve_cf", _refuse)  # solve's fast path falls back
         mp.setattr(T, "_distribute_fast", lambda *a, **k: None)
         try:
             return fn(*args, **kwargs)
@@ -78,6 +82,8 @@ def test_solve_fast_path_inputs_it_does_not_take(monkeypatch) -> None:
     _same(solve(W.tolist(), list(a.wrench), list(r.t_min), list(r.t_max)), ref)
     _same(solve(np.asfortranarray(W), a.wrench, r.t_min, r.t_max), ref)
     _same(solve(W, a.wrench, float(r.t_min[0]), float(r.t_max[0])), ref)  # scalars
+    _same(solve(W.astype(np.float32), a.wrench, r.t_min, r.t_max),
+          _general(monkeypatch, solve, W.astype(np.float32), a.wrench, r.t_min, r.t_max))
     _same(distribute(r, q.tolist()), a)
     _same(distribute(r, q, t_max=r.t_max), a)
     # the defaults the fast path assumes: no wrench, the robot's limits
@@ -97,3 +103,27 @@ def test_fast_path_refusals_raise_the_general_errors(monkeypatch) -> None:
     W = np.zeros((6, 8))  # rank deficient: the general path's NaN result
     _same(solve(W, np.zeros(6), np.array(r.t_min), np.array(r.t_max)),
           _general(monkeypatch, solve, W, np.zeros(6), np.array(r.t_min), np.array(r.t_max)))
+
+
+def test_solve_fast_path_is_the_one_signature_kernel(monkeypatch) -> None:
+    r = load_robot("ipanema1")
+    q = np.array(r.home_pose, float)
+    W = np.ascontiguousarray(structure_matrix(r, q))
+    w = distribute(r, q).wrench
+    lo, hi = np.array(r.t_min), np.array(r.t_max)
+    calls = []
+    real = T.SF.solve_cf
+
+    def counting(*args):
+        calls.append(args)
+        return real(*args)
+
+    monkeypatch.setattr(T.SF, "solve_cf", counting)
+    assert solve(W, w, lo, hi).feasible and len(calls) == 1  # the fused kernel answered
+    assert len(real.signatures) == 1  # never compiled for other input types
+    t = np.empty(8)
+    for bad in (W.astype(np.float32), np.asfortranarray(W), r.t_min, W.tolist()):
+        args = (bad, w, lo, hi) if bad is not r.t_min else (W, w, bad, hi)
+        with pytest.raises(TypeError):
+            real(*args, True, t)  # refused by the dispatcher: solve takes the general path
+    assert len(real.signatures) == 1

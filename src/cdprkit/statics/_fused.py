@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ..kinematics._fused import _pose_ok
+from ..kinematics._fused import CONST_COLS, _pose_ok
 from ..kinematics._kernels import ik_into
 from ._kernels import RANK_DEFICIENT, _closed_form_core, gravity_wrench_into
 
@@ -63,10 +63,16 @@ def _solve(W: np.ndarray, w: np.ndarray, t_min: np.ndarray, t_max: np.ndarray,
     return OK, code, r, wn
 
 
-@njit(cache=True)
+#: ``solve_cf``'s only signature: float64 arrays in C order (the fast path's contract; any other
+#: input raises ``TypeError`` in the dispatcher instead of compiling a new specialisation)
+_SOLVE_SIG = ("Tuple((int64, int64, float64, float64))(float64[:, ::1], float64[::1], "
+              "float64[::1], float64[::1], boolean, float64[::1])")
+
+
+@njit(_SOLVE_SIG, cache=True)
 def solve_cf(W: np.ndarray, w: np.ndarray, t_min: np.ndarray, t_max: np.ndarray,
              improved: bool, t: np.ndarray) -> tuple[int, int, float, float]:
-    """(Improved) closed form for ``W t + w = 0`` and its residual, one call.
+    """(Improved) closed form for ``W t + w = 0`` and its residual, one call, shapes checked.
 
     Parameters
     ----------
@@ -75,25 +81,36 @@ def solve_cf(W: np.ndarray, w: np.ndarray, t_min: np.ndarray, t_max: np.ndarray,
 
     Returns
     -------
-    status (:data:`OK`, or :data:`FALLBACK` for a rank-deficient ``W``), the closed form's
-    code (0 feasible, 1 infeasible), ``|W t + w|`` and ``|w|``.
+    status (:data:`OK`, or :data:`FALLBACK` for shapes other than the above or a
+    rank-deficient ``W``), the closed form's code (0 feasible, 1 infeasible), ``|W t + w|``
+    and ``|w|``.
     """
+    n, m = W.shape
+    if (m < n + 1 or w.shape[0] != n or t_min.shape[0] != m or t_max.shape[0] != m
+            or t.shape[0] != m):
+        return FALLBACK, 0, 0.0, 0.0
     return _solve(W, w, t_min, t_max, improved, t)
 
 
+def pack_statics(t_min: np.ndarray, t_max: np.ndarray, mass: float, com: np.ndarray,
+                 g: np.ndarray) -> np.ndarray:
+    """``S`` of :func:`distribute_cf`: ``[t_min (m), t_max (m), mass, com (3), g (3)]``."""
+    return np.concatenate([np.asarray(t_min, float), np.asarray(t_max, float), [float(mass)],
+                           np.asarray(com, float), np.asarray(g, float)])
+
+
 @njit(cache=True)
-def distribute_cf(motion: int, q: np.ndarray, C: np.ndarray, lo: np.ndarray, hi: np.ndarray,
-                  check: bool, t_min: np.ndarray, t_max: np.ndarray, mass: float,
-                  com: np.ndarray, g: np.ndarray, gravity: bool, improved: bool,
-                  t: np.ndarray, w: np.ndarray) -> tuple[int, int, float, float]:
+def distribute_cf(motion: int, q: np.ndarray, K: np.ndarray, check: bool, S: np.ndarray,
+                  gravity: bool, improved: bool, t: np.ndarray, w: np.ndarray
+                  ) -> tuple[int, int, float, float]:
     """Tensions of a robot at one pose: pose check, ``W``, weight, closed form, residual.
 
     Parameters
     ----------
-    motion, q, C, lo, hi, check : as :func:`cdprkit.kinematics._fused.ik_one` (``C`` (m, >= 16)
-        per-cable constants, ``lo``/``hi`` pose bounds).
-    t_min, t_max : (m,) tension bounds (N). mass (kg), com (3,) (m, platform frame), g (3,)
-        (m/s^2): the platform's weight, added when ``gravity``.
+    motion, q, K, check : as :func:`cdprkit.kinematics._fused.ik_one` (``K`` the packed pose
+        bounds and per-cable constants).
+    S : (2 m + 7,) :func:`pack_statics`: tension bounds (N), mass (kg), com (3,) (m, platform
+        frame), g (3,) (m/s^2): the platform's weight, added when ``gravity``.
     improved : improved closed form (else plain). t : (m,) out, tensions (N).
     w : (n,) out, the balanced external wrench ``0 + w_g`` (as the general path's
         ``zeros + gravity_wrench``).
@@ -102,10 +119,15 @@ def distribute_cf(motion: int, q: np.ndarray, C: np.ndarray, lo: np.ndarray, hi:
     -------
     as :func:`solve_cf`; :data:`FALLBACK` also for an invalid or singular pose.
     """
+    n = q.shape[0]
+    m = t.shape[0]
+    lo = K[:n]
+    hi = K[n:2 * n]
+    C = K[2 * n:].reshape((m, CONST_COLS))
+    t_min = S[:m]
+    t_max = S[m:2 * m]
     if not _pose_ok(q, lo, hi, check):
         return FALLBACK, 0, 0.0, 0.0
-    n = q.shape[0]
-    m = C.shape[0]
     L = np.empty(m)
     U = np.empty((m, 3))
     W = np.empty((n, m))
@@ -118,7 +140,8 @@ def distribute_cf(motion: int, q: np.ndarray, C: np.ndarray, lo: np.ndarray, hi:
             return FALLBACK, 0, 0.0, 0.0
     if gravity:
         gw = np.empty(n)
-        gravity_wrench_into(motion, R, mass, com, g, gw)
+        gravity_wrench_into(motion, R, S[2 * m], S[2 * m + 1:2 * m + 4], S[2 * m + 4:2 * m + 7],
+                            gw)
         for a in range(n):
             w[a] = 0.0 + gw[a]
     else:

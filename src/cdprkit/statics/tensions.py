@@ -34,7 +34,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import lru_cache
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -54,9 +54,11 @@ RESIDUAL_TOL = 1e-9  # relative to 1 + |w|: the wrench equation holds to this
 SNAP_TOL = 1e-7  # relative to t_max - t_min: QP tensions this close to a bound are put on it
 
 
-@dataclass(frozen=True)
-class TensionResult:
+class TensionResult(NamedTuple):
     """Tensions of one pose and their status.
+
+    An immutable named tuple (built in one ``tuple.__new__`` on the fast path: a frozen
+    dataclass's ``__init__`` cost a third of the compiled solve).
 
     Attributes
     ----------
@@ -336,11 +338,24 @@ def solve(W: object, w: object, t_min: object, t_max: object, *,
     recomputed here from the returned tensions: every bound must hold exactly and
     ``|W t + w| <= RESIDUAL_TOL (1 + |w|)``.
     """
-    if (method in _CLOSED_FORMS and type(W) is np.ndarray and type(w) is np.ndarray
-            and type(t_min) is np.ndarray and type(t_max) is np.ndarray):
-        res = _solve_fast(W, w, t_min, t_max, method, cable_names)
-        if res is not None:
-            return res
+    improved = _CLOSED_FORMS.get(method)
+    if improved is not None and type(W) is np.ndarray and W.ndim == 2:
+        # the fast path (inline: a function call is a tenth of it): float64 C-ordered
+        # writable arrays W (n, m > n), w (n,), t_min, t_max (m,), a closed form, one fused
+        # kernel. Its one compiled signature makes the dispatcher refuse anything else
+        # (another dtype or layout, a read-only array, a list) with TypeError, and the kernel
+        # checks the shapes: no test here costs a Python attribute lookup.
+        t = _empty(W.shape[1])
+        try:
+            st, code, residual, wnorm = SF.solve_cf(W, w, t_min, t_max, improved, t)
+        except TypeError:
+            st = 1
+        if st == 0:  # SF.OK
+            if code == 0 and residual <= RESIDUAL_TOL * (1.0 + wnorm):
+                return _tuple_new(TensionResult, (t, True, method, residual, [], "feasible", w,
+                                                  ""))
+            return _result(t, code, method, residual, wnorm, t_min, t_max,
+                           cable_names or tuple(f"c{i + 1}" for i in range(t.shape[0])), w)
     A = np.ascontiguousarray(np.asarray(W, dtype=float))
     wv = np.asarray(w, dtype=float)
     if A.ndim != 2:
@@ -392,46 +407,8 @@ def solve(W: object, w: object, t_min: object, t_max: object, *,
 
 _CLOSED_FORMS = {"improved-closed-form": True, "closed-form": False}
 _F64 = np.dtype(np.float64)
-_new = object.__new__
-
-
-def _tension_result(t: np.ndarray, method: str, residual: float, wv: np.ndarray
-                    ) -> TensionResult:
-    """A feasible ``TensionResult`` without the frozen-dataclass ``__init__`` (one
-    ``object.__setattr__`` per field): the same object, built in a fraction of the time."""
-    r = _new(TensionResult)
-    d = r.__dict__
-    d["tensions"] = t
-    d["feasible"] = True
-    d["method"] = method
-    d["residual"] = residual
-    d["violations"] = []
-    d["status"] = "feasible"
-    d["wrench"] = wv
-    d["reason"] = ""
-    return r
-
-
-def _solve_fast(W: np.ndarray, w: np.ndarray, t_min: np.ndarray, t_max: np.ndarray,
-                method: str, names: tuple[str, ...] | None) -> TensionResult | None:
-    """:func:`solve` for float64 C-ordered arrays W (n, m > n), w (n,), t_min, t_max (m,) and
-    a closed form, in one fused kernel; None to take the general path."""
-    if not (W.dtype is _F64 and w.dtype is _F64 and t_min.dtype is _F64
-            and t_max.dtype is _F64 and W.ndim == 2):
-        return None
-    n, m = W.shape
-    if (m < n + 1 or w.shape != (n,) or t_min.shape != (m,) or t_max.shape != (m,)
-            or not (W.flags.c_contiguous and w.flags.c_contiguous
-                    and t_min.flags.c_contiguous and t_max.flags.c_contiguous)):
-        return None
-    t = np.empty(m)
-    st, code, residual, wnorm = SF.solve_cf(W, w, t_min, t_max, _CLOSED_FORMS[method], t)
-    if st != SF.OK:
-        return None
-    if code == 0 and residual <= RESIDUAL_TOL * (1.0 + wnorm):
-        return _tension_result(t, method, residual, w)
-    return _result(t, code, method, residual, wnorm, t_min, t_max,
-                   names or tuple(f"c{i + 1}" for i in range(m)), w)
+_tuple_new = tuple.__new__
+_empty = np.empty
 
 
 def _result(t: np.ndarray, code: int, method: str, residual: float, wnorm: float,
@@ -514,22 +491,22 @@ def distribute(robot: Robot, pose: object, wrench: object = None, *,
 
 @dataclass(frozen=True, eq=False)
 class _StaticsConstants:
-    """Writable copies of a robot's statics constants for :func:`_distribute_fast`."""
+    """Writable copies of a robot's statics constants for :func:`_distribute_fast`; ``S``
+    the tension bounds, mass, centre of mass and gravity packed for the kernel
+    (:func:`~._fused.pack_statics`)."""
 
     t_min: np.ndarray
     t_max: np.ndarray
-    mass: float
-    com: np.ndarray
-    gravity: np.ndarray
     names: tuple[str, ...]
+    S: np.ndarray
 
 
 @lru_cache(maxsize=256)
 def _statics_constants(robot: Robot) -> _StaticsConstants:
     lo, hi = tension_limits(robot)
-    return _StaticsConstants(np.array(lo, float), np.array(hi, float), float(robot.mass),
-                             np.array(robot.com, float), np.array(robot.gravity, float),
-                             tuple(robot.cable_names))
+    return _StaticsConstants(np.array(lo, float), np.array(hi, float), tuple(robot.cable_names),
+                             SF.pack_statics(lo, hi, float(robot.mass), robot.com,
+                                             robot.gravity))
 
 
 def _distribute_fast(robot: Robot, pose: np.ndarray, method: str, gravity: bool,
@@ -540,15 +517,14 @@ def _distribute_fast(robot: Robot, pose: np.ndarray, method: str, gravity: bool,
     if pose.shape != c.shape or c.m < c.n + 1 or not pose.flags.c_contiguous:
         return None
     s = _statics_constants(robot)
-    t = np.empty(c.m)
-    w = np.empty(c.n)
-    st, code, residual, wnorm = SF.distribute_cf(
-        c.code, pose, c.C, c.lower, c.upper, bool(check_bounds), s.t_min, s.t_max, s.mass,
-        s.com, s.gravity, bool(gravity), _CLOSED_FORMS[method], t, w)
-    if st != SF.OK:
+    t = _empty(c.m)
+    w = _empty(c.n)
+    st, code, residual, wnorm = SF.distribute_cf(c.code, pose, c.K, bool(check_bounds), s.S,
+                                                 bool(gravity), _CLOSED_FORMS[method], t, w)
+    if st != 0:  # SF.OK
         return None
     if code == 0 and residual <= RESIDUAL_TOL * (1.0 + wnorm):
-        return _tension_result(t, method, residual, w)
+        return _tuple_new(TensionResult, (t, True, method, residual, [], "feasible", w, ""))
     return _result(t, code, method, residual, wnorm, s.t_min, s.t_max, s.names, w)
 
 
