@@ -69,10 +69,13 @@ _SOLVE_SIG = ("Tuple((int64, int64, float64, float64))(float64[:, ::1], float64[
               "float64[::1], float64[::1], boolean, float64[::1])")
 
 
-@njit(_SOLVE_SIG, cache=True)
-def solve_cf(W: np.ndarray, w: np.ndarray, t_min: np.ndarray, t_max: np.ndarray,
-             improved: bool, t: np.ndarray) -> tuple[int, int, float, float]:
+def _solve_cf(W: np.ndarray, w: np.ndarray, t_min: np.ndarray, t_max: np.ndarray,
+              improved: bool, t: np.ndarray) -> tuple[int, int, float, float]:
     """(Improved) closed form for ``W t + w = 0`` and its residual, one call, shapes checked.
+
+    Compiled for :data:`_SOLVE_SIG` only, on first use, as ``solve_cf`` of this module (a
+    signature given to ``njit`` compiles when the module is imported, which would cost every
+    ``import cdprkit.statics`` the start-up of LLVM, about 0.2 s).
 
     Parameters
     ----------
@@ -90,6 +93,16 @@ def solve_cf(W: np.ndarray, w: np.ndarray, t_min: np.ndarray, t_max: np.ndarray,
             or t.shape[0] != m):
         return FALLBACK, 0, 0.0, 0.0
     return _solve(W, w, t_min, t_max, improved, t)
+
+
+def __getattr__(name: str) -> object:
+    """``solve_cf``: :func:`_solve_cf` compiled for its one signature on first access (then a
+    plain module attribute: no cost on later look-ups)."""
+    if name == "solve_cf":
+        fn = njit(_SOLVE_SIG, cache=True)(_solve_cf)
+        globals()["solve_cf"] = fn
+        return fn
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def pack_statics(t_min: np.ndarray, t_max: np.ndarray, mass: float, com: np.ndarray,
