@@ -1,7 +1,12 @@
 """IK peers for a spatial rigid platform with point exits: one-pose NumPy, one-pose numba,
 batched numba ``prange``. Outputs are those of ``cdprkit.ik``: lengths (m), unit vectors
 ``u_i`` (attachment towards anchor), ``W = [u; (R b) x u]`` and motor angles
-``gear * (L - L_home) / r_drum``."""
+``gear * (L - L_home) / r_drum``.
+
+The numba peers compile with ``error_model="numpy"`` (a division by zero gives inf or nan
+instead of a test and a raise per division), as cdprkit's specialised kernels do: the same
+IEEE quotients, without the zero test.
+"""
 
 from __future__ import annotations
 
@@ -61,13 +66,13 @@ def _pose(q: np.ndarray, A: np.ndarray, B: np.ndarray, home: np.ndarray, gear: n
         MA[i] = gear[i] * (li - home[i]) / drum[i]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def numba_ik_one(q, A, B, home, gear, drum, L, U, W, MA) -> None:
     """One pose into preallocated outputs (the fastest a one-pose numba function gets)."""
     _pose(q, A, B, home, gear, drum, L, U, W, MA)
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, error_model="numpy")
 def _batch(Q, A, B, home, gear, drum, L, U, W, MA) -> None:
     for k in prange(Q.shape[0]):
         _pose(Q[k], A, B, home, gear, drum, L[k], U[k], W[k], MA[k])

@@ -71,6 +71,30 @@ def _row_ok(Q: np.ndarray, k: int, lo: np.ndarray, hi: np.ndarray, check: bool) 
 
 
 @njit(cache=True, inline="always")
+def _row_in(Q: np.ndarray, k: int, B: np.ndarray) -> bool:
+    """:func:`_row_ok` of row ``k`` of ``Q`` against the padded bounds ``B`` (2, n) of
+    :func:`padded_bounds`: twelve comparisons, nothing else (nan fails every comparison, and
+    the padded bounds are finite, so they refuse infinities too)."""
+    ok = True
+    for a in range(Q.shape[1]):
+        x = Q[k, a]
+        ok = ok & (x >= B[0, a]) & (x <= B[1, a])
+    return ok
+
+
+def padded_bounds(lower: np.ndarray, upper: np.ndarray, check: bool) -> np.ndarray:
+    """``B`` (2, n) of :func:`_row_in`: with ``check``, ``[lower - 1e-12, upper + 1e-12]``
+    (the values :func:`_pose_ok` compares with), otherwise the largest finite range; clamped to
+    finite values, so that a row passes iff :func:`_row_ok` passes it."""
+    big = np.finfo(np.float64).max
+    lo = np.asarray(lower, float)
+    hi = np.asarray(upper, float)
+    if not check:
+        return np.array([np.full(lo.shape, -big), np.full(hi.shape, big)])
+    return np.array([np.maximum(lo - 1e-12, -big), np.minimum(hi + 1e-12, big)])
+
+
+@njit(cache=True, inline="always")
 def _n_bad(Q: np.ndarray, lo: np.ndarray, hi: np.ndarray, check: bool, start: int,
            stop: int) -> int:
     """Rows ``start:stop`` of ``Q`` that :func:`_pose_ok` refuses."""
@@ -90,7 +114,7 @@ def _motor_angles(C: np.ndarray, L: np.ndarray, MA: np.ndarray) -> bool:
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def ik_one(motion: int, point: bool, q: np.ndarray, K: np.ndarray, check: bool,
            L: np.ndarray, U: np.ndarray, W: np.ndarray, MA: np.ndarray) -> int:
     """Validated IK of one pose ``q`` (n,): lengths, unit vectors, ``W`` and motor angles.
@@ -186,7 +210,9 @@ def _point_pose(motion: int, q: np.ndarray, C: np.ndarray, L: np.ndarray, U: np.
     ``_kernels.cable_one`` and ``_column`` in the same order (bit-identical results); only
     the memory traffic differs: no scratch arrays, ``p`` and ``R`` stay in registers (stores
     into the outputs would otherwise force the compiler to reload them for every cable).
-    False if a length is not positive.
+    False if a length is not positive; the outputs are then undefined (the general kernel's
+    ``nan`` unit vectors of a zero length are not reproduced: no branch per cable, the caller
+    takes the general path).
     """
     p0, p1, p2, r00, r01, r02, r10, r11, r12, r20, r21, r22 = _frame(motion, q)
     ok = True
@@ -199,12 +225,10 @@ def _point_pose(motion: int, q: np.ndarray, C: np.ndarray, L: np.ndarray, U: np.
         c1 = C[i, 1] - (p1 + bw1)
         c2 = C[i, 2] - (p2 + bw2)
         li = np.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
-        if li == 0.0:
-            u0 = u1 = u2 = np.nan
-        else:
-            u0 = c0 / li
-            u1 = c1 / li
-            u2 = c2 / li
+        u0 = c0 / li  # li = 0: nan or inf (the callers compile with error_model="numpy"), and
+        # False below: the caller falls back
+        u1 = c1 / li
+        u2 = c2 / li
         L[i] = li
         U[i, 0] = u0
         U[i, 1] = u1
@@ -228,29 +252,33 @@ def _point_pose(motion: int, q: np.ndarray, C: np.ndarray, L: np.ndarray, U: np.
 # on purpose: numba passes a closure constant (or a captured function) into a parallel loop
 # body as a run-time argument, which keeps the per-cable branches and cost 20-25 % here. One
 # parallel region per call (each region costs a wake-up of the thread pool); the status goes
-# to a byte per pose (a reduction inside the loop costs about 10 %).
-@njit(cache=True, parallel=True)
-def _point_batch_0(Q, C, lo, hi, check, L, U, W, MA, ok) -> None:
+# to a byte per pose (a reduction inside the loop costs about 10 %). The row check compares
+# with precomputed padded bounds (``_row_ok``'s subtractions and finiteness test cost 6 % of
+# the loop). ``error_model="numpy"``: a division by zero gives inf or nan (then a length is
+# zero and the row falls back) instead of a test and a raise per division; the quotients
+# are the same IEEE divisions, bit for bit.
+@njit(cache=True, parallel=True, error_model="numpy")
+def _point_batch_0(Q, C, B, L, U, W, MA, ok) -> None:
     for k in prange(Q.shape[0]):
-        ok[k] = _row_ok(Q, k, lo, hi, check) & _point_pose(0, Q[k], C, L[k], U[k], W[k], MA[k])
+        ok[k] = _row_in(Q, k, B) & _point_pose(0, Q[k], C, L[k], U[k], W[k], MA[k])
 
 
-@njit(cache=True, parallel=True)
-def _point_batch_1(Q, C, lo, hi, check, L, U, W, MA, ok) -> None:
+@njit(cache=True, parallel=True, error_model="numpy")
+def _point_batch_1(Q, C, B, L, U, W, MA, ok) -> None:
     for k in prange(Q.shape[0]):
-        ok[k] = _row_ok(Q, k, lo, hi, check) & _point_pose(1, Q[k], C, L[k], U[k], W[k], MA[k])
+        ok[k] = _row_in(Q, k, B) & _point_pose(1, Q[k], C, L[k], U[k], W[k], MA[k])
 
 
-@njit(cache=True, parallel=True)
-def _point_batch_2(Q, C, lo, hi, check, L, U, W, MA, ok) -> None:
+@njit(cache=True, parallel=True, error_model="numpy")
+def _point_batch_2(Q, C, B, L, U, W, MA, ok) -> None:
     for k in prange(Q.shape[0]):
-        ok[k] = _row_ok(Q, k, lo, hi, check) & _point_pose(2, Q[k], C, L[k], U[k], W[k], MA[k])
+        ok[k] = _row_in(Q, k, B) & _point_pose(2, Q[k], C, L[k], U[k], W[k], MA[k])
 
 
-@njit(cache=True, parallel=True)
-def _point_batch_3(Q, C, lo, hi, check, L, U, W, MA, ok) -> None:
+@njit(cache=True, parallel=True, error_model="numpy")
+def _point_batch_3(Q, C, B, L, U, W, MA, ok) -> None:
     for k in prange(Q.shape[0]):
-        ok[k] = _row_ok(Q, k, lo, hi, check) & _point_pose(3, Q[k], C, L[k], U[k], W[k], MA[k])
+        ok[k] = _row_in(Q, k, B) & _point_pose(3, Q[k], C, L[k], U[k], W[k], MA[k])
 
 
 POINT_BATCH = (_point_batch_0, _point_batch_1, _point_batch_2, _point_batch_3)
@@ -261,10 +289,10 @@ def _point_batch(motion: int) -> Callable[..., int]:
     included: harmless, and no branch in the loop), then the status of every row."""
     kern = POINT_BATCH[motion]
 
-    def run(Q: np.ndarray, C: np.ndarray, lo: np.ndarray, hi: np.ndarray, check: bool,
-            L: np.ndarray, U: np.ndarray, W: np.ndarray, MA: np.ndarray) -> int:
+    def run(Q: np.ndarray, C: np.ndarray, B: np.ndarray, L: np.ndarray, U: np.ndarray,
+            W: np.ndarray, MA: np.ndarray) -> int:
         ok = np.empty(Q.shape[0], np.bool_)
-        kern(Q, C, lo, hi, check, L, U, W, MA, ok)
+        kern(Q, C, B, L, U, W, MA, ok)
         return OK if ok.all() else FALLBACK
 
     return run
@@ -305,10 +333,14 @@ def pulley_batch(motion: int, Q: np.ndarray, C: np.ndarray, lo: np.ndarray, hi: 
 @cache
 def batch_kernel(motion: int, point: bool) -> Callable[..., int]:
     """The parallel IK batch kernel of a motion code (0-3) and exit model (compiled on first
-    use, cached on disk): ``kernel(Q, C, lo, hi, check, L, U, W, MA) -> status``."""
+    use, cached on disk): ``kernel(Q, C, lo, hi, check, B, L, U, W, MA) -> status`` with
+    ``B`` :func:`padded_bounds` of ``lo``, ``hi``, ``check`` (the point-exit kernels use
+    ``B``, the pulley kernel the others)."""
     if point:
-        return _point_batch(motion)
-    return lambda *args: pulley_batch(motion, *args)
+        run = _point_batch(motion)
+        return lambda Q, C, lo, hi, check, B, L, U, W, MA: run(Q, C, B, L, U, W, MA)
+    return lambda Q, C, lo, hi, check, B, L, U, W, MA: pulley_batch(motion, Q, C, lo, hi,
+                                                                    check, L, U, W, MA)
 
 
 @njit(cache=True)
@@ -352,4 +384,4 @@ def fk_one(motion: int, lengths: np.ndarray, guess: np.ndarray, geom: np.ndarray
 
 
 __all__ = ["CONST_COLS", "FALLBACK", "OK", "batch_kernel", "fk_one", "ik_one",
-           "ik_serial_checked", "pack_constants"]
+           "ik_serial_checked", "pack_constants", "padded_bounds"]

@@ -71,7 +71,9 @@ class RobotConstants:
     arrays are read-only.) ``C`` (m, 19): geometry, home lengths, gear ratios, drum radii (see
     :mod:`cdprkit.kinematics._fused`); ``point``: no cable has a pulley; ``home``: home pose;
     ``shape``, ``u_shape``, ``w_shape``: the shapes (n,), (m, 3), (n, m); ``K``: bounds and
-    ``C`` packed in one array for the one-pose kernel (:func:`~._fused.pack_constants`).
+    ``C`` packed in one array for the one-pose kernel (:func:`~._fused.pack_constants`);
+    ``bounds``, ``no_bounds``: the padded bounds of the batch kernels with and without the
+    bounds check (:func:`~._fused.padded_bounds`).
     Never modified: the fused kernels only read them.
     """
 
@@ -87,6 +89,8 @@ class RobotConstants:
     u_shape: tuple[int, int]
     w_shape: tuple[int, int]
     K: np.ndarray
+    bounds: np.ndarray
+    no_bounds: np.ndarray
 
 
 @lru_cache(maxsize=256)
@@ -102,7 +106,8 @@ def robot_constants(robot: Robot) -> RobotConstants:
     return RobotConstants(robot.motion.code, n, m, (n,), C, lower, upper,
                           bool(np.all(robot.geom[:, 6] <= 0.0)),
                           np.array(robot.home_pose, float), (m, 3), (n, m),
-                          F.pack_constants(lower, upper, C))
+                          F.pack_constants(lower, upper, C),
+                          F.padded_bounds(lower, upper, True), F.padded_bounds(lower, upper, False))
 
 
 def _ik_batch_fast(c: RobotConstants, q: np.ndarray, check: bool) -> IKResult | None:
@@ -116,7 +121,8 @@ def _ik_batch_fast(c: RobotConstants, q: np.ndarray, check: bool) -> IKResult | 
     W = np.empty((N, n, m))
     MA = np.empty((N, m))
     if N >= PARALLEL_THRESHOLD:
-        st = F.batch_kernel(c.code, c.point)(q, c.C, c.lower, c.upper, check, L, U, W, MA)
+        B = c.bounds if check else c.no_bounds
+        st = F.batch_kernel(c.code, c.point)(q, c.C, c.lower, c.upper, check, B, L, U, W, MA)
     else:
         st = F.ik_serial_checked(c.code, q, c.C, c.lower, c.upper, check, L, U, W, MA)
     return _ik_result(L, U, W, MA) if st == F.OK else None
