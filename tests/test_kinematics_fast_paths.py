@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from cdprkit.errors import InputError, KinematicsError, PoseError
+from cdprkit.kinematics import _fused as F
 from cdprkit.kinematics import _kernels as K
 from cdprkit.kinematics import fk, ik
 from cdprkit.kinematics import forward as FW
@@ -94,6 +95,45 @@ def test_ik_fast_path_refusals_raise_the_general_errors(bad: str) -> None:
         with pytest.raises(PoseError) as general:
             INV._ik_general(r, poses, True)
         assert str(fast.value) == str(general.value)
+
+
+@pytest.mark.parametrize("check", [True, False])
+def test_batch_row_check_at_the_bounds_equals_the_general_check(check: bool) -> None:
+    """The parallel kernels compare rows with precomputed padded bounds: the same verdict as
+    ``as_poses`` at the tolerance edge, beyond it, and for infinities."""
+    r = load_robot("ipanema1")
+    Q = np.tile(np.array(r.home_pose, float), (INV.PARALLEL_THRESHOLD + 10, 1))
+    lo, hi = r.lower[0] - 1e-12, r.upper[0] + 1e-12
+    for x in (lo, np.nextafter(lo, -np.inf), hi, np.nextafter(hi, np.inf), np.inf, -np.inf):
+        P = Q.copy()
+        P[7, 0] = x
+        try:
+            fast = ik(r, P, check_bounds=check)
+        except PoseError as e:
+            fast = e
+        try:
+            general = INV._ik_general(r, P, check)
+        except PoseError as e:
+            general = e
+        if isinstance(general, Exception):
+            assert type(fast) is type(general) and str(fast) == str(general), x
+        else:
+            _same_ik(fast, general)
+    # the kernel's own verdict per row, against the general path's test
+    c = INV.robot_constants(r)
+    assert c.point  # ipanema1 has point exits: the specialised kernel
+    xs = np.array([lo, np.nextafter(lo, -np.inf), hi, np.nextafter(hi, np.inf), np.inf,
+                   -np.inf, np.nan, 0.0])
+    P = np.tile(np.array(r.home_pose, float), (xs.size, 1))
+    P[:, 0] = xs
+    m, n = r.n_cables, r.n_dof
+    ok = np.empty(xs.size, np.bool_)
+    F.POINT_BATCH[c.code](P, c.C, c.bounds if check else c.no_bounds, np.empty((xs.size, m)),
+                          np.empty((xs.size, m, 3)), np.empty((xs.size, n, m)),
+                          np.empty((xs.size, m)), ok)
+    expected = np.isfinite(xs) & (~check | ((xs >= r.lower[0] - 1e-12)
+                                            & (xs <= r.upper[0] + 1e-12)))
+    np.testing.assert_array_equal(ok, expected)
 
 
 def test_ik_fast_path_singular_pose_raises() -> None:
