@@ -555,6 +555,38 @@ class Bus:
             self.write(dxl_id, "goal_acceleration", acceleration)
             self.write(dxl_id, "moving_speed", velocity)
 
+    def has_watchdog(self, dxl_id: int) -> bool:
+        """Whether the model has a Bus Watchdog register (Protocol 2.0 MX(2.0) and X)."""
+        return "bus_watchdog" in self.table(dxl_id)
+
+    def set_watchdog(self, dxl_id: int, seconds: float) -> int:
+        """Arm the Bus Watchdog (address 98, 20 ms units): with the torque on, the servo stops
+        when no instruction packet arrives for ``seconds``; ``0`` disarms it and clears a
+        Bus Watchdog Error. A tripped watchdog (-1) is cleared first, as the e-Manual
+        requires. Returns the register value written.
+
+        Raises
+        ------
+        InputError
+            The model has no Bus Watchdog, or ``seconds`` is outside 0 and 0.02..2.54 s.
+        """
+        if not self.has_watchdog(dxl_id):
+            raise InputError(f"motor {dxl_id}: {self.table(dxl_id).model} has no Bus "
+                             "Watchdog register")
+        units = round(float(seconds) / 0.02)
+        if seconds < 0 or units > 127 or (seconds > 0 and units < 1):
+            raise InputError(f"watchdog period {seconds!r} s: expected 0 (off) or "
+                             "0.02..2.54 s (20 ms units, register 1..127)")
+        if units and self.read_raw(dxl_id, "bus_watchdog", check=False) == -1:
+            self.write_raw(dxl_id, "bus_watchdog", 0)
+        self.write_raw(dxl_id, "bus_watchdog", units)
+        return units
+
+    def watchdog_tripped(self, ids: Iterable[int]) -> list[int]:
+        """IDs among ``ids`` whose Bus Watchdog has tripped (register 98 reads -1)."""
+        return [i for i in ids if self.has_watchdog(i)
+                and self.read_raw(i, "bus_watchdog", check=False) == -1]
+
     def set_pid(self, dxl_id: int, p: int, i: int, d: int) -> None:
         """Position PID gains in register units (2.0: Position P/I/D Gain 84/82/80, 0..16383;
         1.0: P/I/D Gain 28/27/26, 0..254). Their SI reading:

@@ -110,6 +110,15 @@ class ControlTable:
     #: 1 A of current per unit is ``registers['present_current'].scale``; stall torque (N m)
     stall_torque: float = 6.0
     no_load_speed: float = 6.6
+    #: stall current (A) at 12 V (e-Manual performance table)
+    stall_current: float = 4.1
+
+    @property
+    def torque_constant(self) -> float:
+        """Torque per ampere (N m/A): the linear reading ``stall torque / stall current`` of
+        the e-Manual's 12 V performance figures (the real torque-current curve bends
+        slightly below it at high load; the current loop is what the servo controls)."""
+        return self.stall_torque / self.stall_current
 
     def __getitem__(self, name: str) -> Register:
         try:
@@ -149,7 +158,7 @@ MODES_P2 = {"current": 0, "velocity": 1, "position": 3, "extended_position": 4,
 
 def _p2_table(model: str, number: int, current_unit: float, *, velocity_limit: int,
               current_limit: int, position_p: int, accel_limit: bool,
-              stall_torque: float, no_load_speed: float) -> ControlTable:
+              stall_torque: float, no_load_speed: float, stall_current: float) -> ControlTable:
     rows = [
         ("model_number", 0, 2, "R", E, number),
         ("model_information", 2, 4, "R", E, 0),
@@ -185,7 +194,9 @@ def _p2_table(model: str, number: int, current_unit: float, *, velocity_limit: i
         ("position_p_gain", 84, 2, "RW", R, position_p, 1.0, "", False, 0, 16383),
         ("feedforward_2nd_gain", 88, 2, "RW", R, 0, 1.0, "", False, 0, 16383),
         ("feedforward_1st_gain", 90, 2, "RW", R, 0, 1.0, "", False, 0, 16383),
-        ("bus_watchdog", 98, 1, "RW", R, 0, 0.02, "s", False, 0, 127),
+        # signed: the servo sets -1 when it trips (Bus Watchdog Error); 1..127 arm it in
+        # 20 ms units, 0 disarms it and clears the error (e-Manual, Bus Watchdog(98))
+        ("bus_watchdog", 98, 1, "RW", R, 0, 0.02, "s", True, 0, 127),
         ("goal_pwm", 100, 2, "RW", R, 0, 1.0, "", True, -885, 885),
         ("goal_current", 102, 2, "RW", R, 0, current_unit, "A", True, -current_limit,
          current_limit),
@@ -210,20 +221,21 @@ def _p2_table(model: str, number: int, current_unit: float, *, velocity_limit: i
         rows.append(("acceleration_limit", 40, 4, "RW", E, 32767, A, "rad/s^2", False, 0,
                      32767))
     return ControlTable(model, number, 2, _regs(*rows), dict(MODES_P2), stall_torque,
-                        no_load_speed)
+                        no_load_speed, stall_current)
 
 
 MX64_P2 = _p2_table("MX-64(2.0)", 311, 3.36e-3, velocity_limit=285, current_limit=1941,
-                    position_p=850, accel_limit=True, stall_torque=6.0, no_load_speed=6.6)
+                    position_p=850, accel_limit=True, stall_torque=6.0, no_load_speed=6.6,
+                    stall_current=4.1)
 """MX-64T/R/AT/AR with firmware 2.0 (e-Manual "MX-64(2.0)"): Present Current unit 3.36 mA,
-Velocity Limit 285 (65 rpm), Current Limit 1941 (6.5 A); stall torque 6.0 N m at 12 V, no-load
-speed 63 rpm."""
+Velocity Limit 285 (65 rpm), Current Limit 1941 (6.5 A); stall torque 6.0 N m and stall
+current 4.1 A at 12 V, no-load speed 63 rpm."""
 
 XM430_W350 = _p2_table("XM430-W350", 1020, 2.69e-3, velocity_limit=200, current_limit=1193,
                        position_p=800, accel_limit=False, stall_torque=4.1,
-                       no_load_speed=46 * U.RPM)
+                       no_load_speed=46 * U.RPM, stall_current=2.3)
 """XM430-W350 (e-Manual): current unit 2.69 mA, Velocity Limit 200, Current Limit 1193;
-stall torque 4.1 N m at 12 V, no-load speed 46 rpm."""
+stall torque 4.1 N m and stall current 2.3 A at 12 V, no-load speed 46 rpm."""
 
 MX64_P1 = ControlTable("MX-64", 310, 1, _regs(
     ("model_number", 0, 2, "R", E, 310),
@@ -264,7 +276,7 @@ MX64_P1 = ControlTable("MX-64", 310, 1, _regs(
     ("goal_torque", 71, 2, "RW", R, 0, 1.0, "", False, 0, 2047),
     ("goal_acceleration", 73, 1, "RW", R, 0, U.DXL_P1_ACCELERATION_SI, "rad/s^2", False, 0,
      254),
-), {}, 6.0, 6.6)
+), {}, 6.0, 6.6, 4.1)
 """MX-64 with the Protocol 1.0 firmware (e-Manual "MX-64"): Baud Rate ``2 Mbps / (v + 1)``
 (34 = 57 142 bps), multi-turn mode when both angle limits are 4095."""
 

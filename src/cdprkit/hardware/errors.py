@@ -73,6 +73,11 @@ class LimitError(HardwareError):
     """A command outside the robot's limits was refused before it was sent."""
 
 
+class WatchdogError(HardwareError):
+    """A servo's Bus Watchdog tripped (the host sent nothing for longer than its period);
+    the servo has stopped and ignores goals until the watchdog is cleared."""
+
+
 def decode_p2_error(error: int) -> tuple[bool, str | None]:
     """(alert bit set, name of the error number or None) of a 2.0 status error byte."""
     num = error & 0x7F

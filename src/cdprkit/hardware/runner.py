@@ -12,11 +12,30 @@ robot model); every period the runner
    (warm-started at the last pose), pose rate by a backward difference, the twist from it;
    tensions are not measured and are NaN (a controller that uses them gets NaN commands,
    which the limit check refuses: the run stops safely);
-3. calls the controller's step (position-servo commands: ``MOTOR_ANGLE`` or ``LENGTH``);
-4. checks every commanded cable length against the limits (per cable: the range of the IK
-   lengths over the workspace box, widened by ``length_margin``) and refuses non-finite
-   commands, *before* anything is sent;
-5. writes the goal positions in one Sync Write.
+3. calls the controller's step;
+4. checks every command *before* anything is sent (non-finite values are refused):
+   position commands (``MOTOR_ANGLE``, ``LENGTH``) against the length limits (per cable: the
+   range of the IK lengths over the workspace box, widened by ``length_margin``); torque
+   commands (``TORQUE``, ``TENSION``) against the robot's tension limits (the tension
+   ``g tau / r`` a torque holds statically, in ``[t_min, t_max]``) and against each motor's
+   Current Limit register;
+5. writes the goals in one Sync Write: Goal Position, or in current mode Goal Current
+   ``I = -d tau / k_t`` (``tau`` the reel-in torque, ``tau = r t / g`` for a tension, ``d``
+   the calibration's direction: positive current turns towards +ticks, paying out for
+   ``d = +1``; ``k_t`` the model's torque constant,
+   :attr:`cdprkit.hardware.control_table.ControlTable.torque_constant`).
+
+Operating modes (Protocol 2.0): ``extended_position`` (default for position commands),
+``position``, ``current_based_position`` (position commands; Goal Current, by default the
+Current Limit, caps the servo's current) and ``current`` (default and required for torque
+commands). Protocol 1.0 drives position commands only.
+
+Bus Watchdog (2.0, register 98): armed at the start with ``watchdog`` seconds (default
+0.1 s, rounded to 20 ms units) just before the torque comes on, so that a host that crashes
+or stalls leaves motors that stop by themselves; cleared (0) at every exit the runner itself
+handles. A period that starts later than the watchdog period reads the register: a tripped
+watchdog (-1) stops the run (``watchdog``), since the servos ignore goals until it is
+cleared.
 
 Safety: the measured cable lengths must stay inside the same limits as the commands (the
 pose from forward kinematics is recorded, not used to stop: with measured, slightly
@@ -49,7 +68,7 @@ from ..model.robot import Robot
 from ..sim.run import twist_names
 from .bus import Bus
 from .calibration import Calibration
-from .errors import CommError, LimitError, MotorLostError, ServoHardwareError
+from .errors import CommError, LimitError, MotorLostError, ServoHardwareError, WatchdogError
 
 
 @dataclass
@@ -60,22 +79,32 @@ class HardwareOptions:
     ----------
     rate : Hz, the control rate on the hardware (the scenario's ``control_rate`` is
         replaced by it).
-    mode : servo operating mode (``extended_position`` for multi-turn drums).
+    mode : servo operating mode, or None: ``extended_position`` (multi-turn drums) for
+        position commands, ``current`` for torque and tension commands.
     profile_velocity, profile_acceleration : rad/s, rad/s^2 (0: no profile).
     pid : (P, I, D) position gains in register units, or None to keep the servos' own.
     length_margin : m, widening of the per-cable length limits.
     start_tolerance : m, largest difference between the measured lengths and those of the
         reference's first pose at the start.
+    watchdog : s, Bus Watchdog period (0: not armed; ignored on models without one).
+    goal_current : A, Goal Current in ``current_based_position`` mode (None: the Current
+        Limit).
     """
 
     rate: float = 50.0
-    mode: str = "extended_position"
+    mode: str | None = None
     profile_velocity: float = 0.0
     profile_acceleration: float = 0.0
     pid: tuple[int, int, int] | None = None
     length_margin: float = 0.01
     start_tolerance: float = 0.01
     chunk_seconds: float = 1.0
+    watchdog: float = 0.1
+    goal_current: float | None = None
+
+
+POSITION_MODES = ("extended_position", "position", "current_based_position")
+TORQUE_MODES = ("current",)
 
 
 @dataclass
@@ -126,8 +155,9 @@ def run_hardware(scenario: Any, bus: Bus, calibration: Calibration,
     -------
     Run
         The recorded run (``metadata["source"] == "hardware"``); ``termination.reason`` is
-        ``completed``, ``interrupted``, ``lost_motor``, ``hardware_error``, ``limit`` or
-        ``bus_error``. With ``out_dir`` the run directory is written (also on a stop).
+        ``completed``, ``interrupted``, ``lost_motor``, ``hardware_error``, ``limit``,
+        ``watchdog`` or ``bus_error``. With ``out_dir`` the run directory is written (also
+        on a stop).
     """
     from ..control.base import CommandKind, meas_offsets, meas_size
     from ..dynamics import _kernels as DK
@@ -153,11 +183,28 @@ def run_hardware(scenario: Any, bus: Bus, calibration: Calibration,
     rb = p.robot
     n, m = rb.n_dof, rb.n_cables
     kind = int(p.controller.kind)
-    if kind not in (CommandKind.MOTOR_ANGLE, CommandKind.LENGTH):
-        raise ConfigError(f"controller {type(p.controller).__name__} commands "
-                          f"{CommandKind(kind).name.lower()}s; the hardware runner drives "
-                          "position servos: use a controller with motor-angle or length "
+    torque_cmd = kind in (CommandKind.TORQUE, CommandKind.TENSION)
+    what = CommandKind(kind).name.lower()
+    mode = opt.mode or ("current" if torque_cmd else "extended_position")
+    if torque_cmd and (bus.protocol != 2 or mode not in TORQUE_MODES):
+        raise ConfigError(f"controller {type(p.controller).__name__} commands {what}s: the "
+                          "hardware runner sends them as Goal Current in current mode "
+                          f"(Protocol 2.0); got mode {mode!r} on Protocol {bus.protocol}.0. "
+                          "For position servos use a controller with motor-angle or length "
                           "commands (e.g. joint_pid with output: servo)")
+    if not torque_cmd and mode not in POSITION_MODES:
+        raise ConfigError(f"--mode {mode!r}: controller {type(p.controller).__name__} "
+                          f"commands {what}s, which need a position mode "
+                          f"({', '.join(POSITION_MODES)})")
+    if bus.protocol == 1 and mode not in ("extended_position", "position"):
+        raise ConfigError(f"--mode {mode!r}: Protocol 1.0 drives position and "
+                          "extended_position only")
+    if not (math.isfinite(opt.watchdog) and opt.watchdog >= 0):
+        raise ConfigError(f"--watchdog must be >= 0 s, got {opt.watchdog}")
+    if 0 < opt.watchdog < 3.0 / opt.rate:
+        raise ConfigError(f"--watchdog {opt.watchdog:g} s is shorter than 3 control periods "
+                          f"({3.0 / opt.rate:g} s at {opt.rate:g} Hz): ordinary jitter would "
+                          "trip it")
     if calibration.robot != rb.name:
         raise ConfigError(f"the calibration is of robot {calibration.robot!r}, the scenario's "
                           f"robot is {rb.name!r}")
@@ -180,6 +227,11 @@ def run_hardware(scenario: Any, bus: Bus, calibration: Calibration,
     pending: list[np.ndarray] = []
     timing = Timing()
     reason, message, fault_motor = "completed", "", None
+    wd_units: dict[int, int] = {}
+    wd_tripped: list[int] = []
+    current_limit = np.full(m, np.nan)  # A, per motor (torque commands)
+    kt = float("nan")
+    cmd_limits = {"min": lmin, "max": lmax}
     k = 0
     old_term = None
     in_main = threading.current_thread() is threading.main_thread()
@@ -194,10 +246,30 @@ def run_hardware(scenario: Any, bus: Bus, calibration: Calibration,
                 bus.attach(i)
         bus.torque_off_all(ids)
         for i in ids:
-            bus.set_mode(i, opt.mode)
-            bus.set_profile(i, opt.profile_velocity, opt.profile_acceleration)
+            bus.set_mode(i, mode)
+            if not torque_cmd:
+                bus.set_profile(i, opt.profile_velocity, opt.profile_acceleration)
             if opt.pid is not None:
                 bus.set_pid(i, *opt.pid)
+        if torque_cmd or mode == "current_based_position":
+            tab = bus.table(ids[0])
+            kt = tab.torque_constant
+            current_limit = np.array([tab["current_limit"].to_si(
+                bus.read_raw(i, "current_limit")) for i in ids])
+        if mode == "current_based_position":
+            want = current_limit if opt.goal_current is None else \
+                np.full(m, float(opt.goal_current))
+            if np.any(~np.isfinite(want)) or np.any(want <= 0) or np.any(
+                    want > current_limit + 1e-12):
+                raise ConfigError(f"--goal-current {opt.goal_current} A: expected > 0 and at "
+                                  f"most the Current Limit {current_limit.tolist()} A")
+            for i, a in zip(ids, want, strict=True):
+                bus.write(i, "goal_current", float(a))
+        t_lo = rb.drum_radius * rb.t_min / rb.gear_ratio  # N m: torque of t_min, t_max
+        t_hi = rb.drum_radius * rb.t_max / rb.gear_ratio
+        if torque_cmd:
+            cmd_limits = {"torque_min": t_lo, "torque_max": t_hi,
+                          "current_limit": current_limit, "torque_constant": kt}
         regs = (["present_velocity", "present_position"] if bus.protocol == 2
                 else ["present_position", "present_speed"])
         speed_reg = regs[0] if bus.protocol == 2 else regs[1]
@@ -253,9 +325,17 @@ def run_hardware(scenario: Any, bus: Bus, calibration: Calibration,
         ctrl.step(0.0, dt, meas.copy(), p.refs[0].copy(), p.params.copy(), state.copy(),
                   p.rob_c, ws, out)
         DK.twist_from_pose_rate(rb.motion.code, p.refs[0, :n].copy(), qd, nuref)
-        # hold the present position, then torque on
-        bus.sync_write_raw("goal_position", {i: int(t) for i, t in zip(ids, ticks,
-                                                                         strict=True)})
+        # hold the present position (current mode: no current until the first command),
+        # arm the watchdog, then torque on
+        if torque_cmd:
+            bus.sync_write_raw("goal_current", {i: 0 for i in ids})
+        else:
+            bus.sync_write_raw("goal_position", {i: int(t) for i, t in zip(ids, ticks,
+                                                                             strict=True)})
+        if opt.watchdog > 0:
+            for i in ids:
+                if bus.protocol == 2 and bus.has_watchdog(i):
+                    wd_units[i] = bus.set_watchdog(i, opt.watchdog)
         for i in ids:
             bus.torque(i, True)
         chunk = max(1, int(opt.chunk_seconds / dt))
@@ -272,6 +352,13 @@ def run_hardware(scenario: Any, bus: Bus, calibration: Calibration,
                 time.sleep(due - now)
                 now = time.perf_counter()
             timing.lateness.append(now - due)
+            if wd_units and now - due > opt.watchdog:  # stalled past the watchdog period
+                wd_tripped = bus.watchdog_tripped(ids)
+                if wd_tripped:
+                    raise WatchdogError(
+                        f"the Bus Watchdog of motor(s) {wd_tripped} tripped at t = "
+                        f"{k * dt:.4g} s: this host sent nothing for {now - due:.3g} s "
+                        f"(watchdog {opt.watchdog:g} s); the motors have stopped")
             if now - due > dt:  # more than a period behind: re-anchor, no catch-up burst
                 t0 += now - due
             if k:
@@ -292,23 +379,13 @@ def run_hardware(scenario: Any, bus: Bus, calibration: Calibration,
             ref = p.refs[k]
             ctrl.step(k * dt, dt, meas, ref, p.params, state, p.rob_c, ws, out)
             cmd = out[:m].copy()
-            if kind == CommandKind.MOTOR_ANGLE:
-                target = cmd
+            if torque_cmd:
+                _send_current(bus, rb, calibration, ids, cmd, what, kind, k * dt, t_lo, t_hi,
+                              kt, current_limit)
             else:
-                target = rb.gear_ratio * (cmd - rb.home_lengths) / rb.drum_radius
-            Lc = lengths_from_motor_angles(rb, target) if np.all(np.isfinite(target)) else None
-            if Lc is None:
-                raise LimitError(f"the controller commanded non-finite values at t = "
-                                 f"{k * dt:.4g} s: {cmd.tolist()}")
-            bad = (Lc < lmin) | (Lc > lmax)
-            if np.any(bad):
-                j = int(np.argmax(bad))
-                raise LimitError(f"commanded length of cable {rb.cable_names[j]} (motor "
-                                 f"{ids[j]}) = {Lc[j]:.4g} m at t = {k * dt:.4g} s is outside "
-                                 f"its limits [{lmin[j]:.4g}, {lmax[j]:.4g}] m; nothing sent")
-            goal = calibration.ticks(target)
-            bus.sync_write_raw("goal_position", {i: int(g) for i, g in zip(ids, goal,
-                                                                             strict=True)})
+                target = cmd if kind == CommandKind.MOTOR_ANGLE else \
+                    rb.gear_ratio * (cmd - rb.home_lengths) / rb.drum_radius
+                _send_position(bus, rb, calibration, ids, target, cmd, k * dt, lmin, lmax)
             # record (the simulator's columns)
             row = np.full(len(cols), np.nan)
             row[0] = k * dt
@@ -344,12 +421,16 @@ def run_hardware(scenario: Any, bus: Bus, calibration: Calibration,
     except CommError as e:
         lost = MotorLostError(str(e), e.motor_id, e.result)
         reason, message, fault_motor = "lost_motor", str(lost), e.motor_id
+    except WatchdogError as e:
+        reason, message = "watchdog", str(e)
     except LimitError as e:
         reason, message = "limit", str(e)
     except HardwareError as e:
         reason, message = "bus_error", str(e)
     finally:
         not_off = _safe_torque_off(bus, ids)
+        if wd_units:  # the runner is alive: disarm (and clear) the watchdog
+            _safe_watchdog_off(bus, list(wd_units))
         if in_main and old_term is not None:
             signal.signal(signal.SIGTERM, old_term)
     if pending:
@@ -364,10 +445,14 @@ def run_hardware(scenario: Any, bus: Bus, calibration: Calibration,
             "controller": type(p.controller).__name__, "command_kind": kind, "dt": dt,
             "bus": {"port": bus.port_name, "baud": bus.baud, "protocol": bus.protocol,
                     "ids": ids, "stats": bus.stats},
-            "hardware": {"mode": opt.mode, "profile_velocity": opt.profile_velocity,
+            "hardware": {"mode": mode, "profile_velocity": opt.profile_velocity,
                          "profile_acceleration": opt.profile_acceleration,
                          "pid_registers": list(opt.pid) if opt.pid else None,
-                         "length_limits": {"min": lmin, "max": lmax}},
+                         "length_limits": {"min": lmin, "max": lmax},
+                         "command_limits": cmd_limits,
+                         "watchdog": {"period": opt.watchdog if wd_units else 0.0,
+                                      "registers": {str(i): u for i, u in wd_units.items()},
+                                      "tripped": wd_tripped}},
             "timing": timing.summary(dt),
             "torque_off": {"confirmed": not not_off, "unconfirmed_ids": not_off},
             "termination": {"reason": reason, "completed": reason == "completed",
@@ -417,6 +502,72 @@ class _Saver:
                 continue
         if self.error is not None:
             raise self.error
+
+
+def _send_current(bus: Bus, rb: Robot, calibration: Calibration, ids: list[int],
+                  cmd: np.ndarray, what: str, kind: int, t: float, t_lo: np.ndarray,
+                  t_hi: np.ndarray, kt: float, current_limit: np.ndarray) -> None:
+    """Check torque (or tension) commands against the tension limits and the Current Limit
+    registers, then one Sync Write of Goal Current (nothing is sent when any is refused).
+
+    ``tau = cmd`` (torque, N m, reel-in positive) or ``r t / g`` (tension, N); the current
+    is ``I = -d tau / k_t`` (A; ``d`` the calibration's direction)."""
+    from ..control.base import CommandKind
+
+    if not np.all(np.isfinite(cmd)):
+        raise LimitError(f"the controller commanded non-finite values at t = {t:.4g} s: "
+                         f"{cmd.tolist()}")
+    tau = cmd if kind == CommandKind.TORQUE else rb.drum_radius * cmd / rb.gear_ratio
+    bad = (tau < t_lo - 1e-12) | (tau > t_hi + 1e-12)
+    if np.any(bad):
+        j = int(np.argmax(bad))
+        tj = rb.gear_ratio[j] * tau[j] / rb.drum_radius[j]
+        raise LimitError(f"commanded {what} of cable {rb.cable_names[j]} (motor {ids[j]}) = "
+                         f"{cmd[j]:.4g} at t = {t:.4g} s holds a tension of {tj:.4g} N, "
+                         f"outside the tension limits [{rb.t_min[j]:.4g}, "
+                         f"{rb.t_max[j]:.4g}] N; nothing sent")
+    amps = -np.asarray(calibration.direction, float) * tau / kt
+    bad = np.abs(amps) > current_limit
+    if np.any(bad):
+        j = int(np.argmax(bad))
+        raise LimitError(f"commanded current of motor {ids[j]} (cable {rb.cable_names[j]}) = "
+                         f"{amps[j]:.4g} A at t = {t:.4g} s exceeds its Current Limit "
+                         f"{current_limit[j]:.4g} A; nothing sent")
+    bus.sync_write("goal_current", dict(zip(ids, amps, strict=True)))
+
+
+def _send_position(bus: Bus, rb: Robot, calibration: Calibration, ids: list[int],
+                   target: np.ndarray, cmd: np.ndarray, t: float, lmin: np.ndarray,
+                   lmax: np.ndarray) -> None:
+    """Check the motor-angle targets against the length limits, then one Sync Write of the
+    goal positions (nothing is sent when any target is refused)."""
+    from ..kinematics import lengths_from_motor_angles
+
+    if not np.all(np.isfinite(target)):
+        raise LimitError(f"the controller commanded non-finite values at t = {t:.4g} s: "
+                         f"{cmd.tolist()}")
+    Lc = lengths_from_motor_angles(rb, target)
+    bad = (Lc < lmin) | (Lc > lmax)
+    if np.any(bad):
+        j = int(np.argmax(bad))
+        raise LimitError(f"commanded length of cable {rb.cable_names[j]} (motor "
+                         f"{ids[j]}) = {Lc[j]:.4g} m at t = {t:.4g} s is outside "
+                         f"its limits [{lmin[j]:.4g}, {lmax[j]:.4g}] m; nothing sent")
+    goal = calibration.ticks(target)
+    bus.sync_write_raw("goal_position", {i: int(g) for i, g in zip(ids, goal, strict=True)})
+
+
+def _safe_watchdog_off(bus: Bus, ids: list[int]) -> None:
+    """Disarm the Bus Watchdog (best effort; the torque is already off)."""
+    for i in ids:
+        for _ in range(2):
+            try:
+                bus.set_watchdog(i, 0)
+                break
+            except KeyboardInterrupt:
+                continue
+            except Exception:
+                break
 
 
 def _safe_torque_off(bus: Bus, ids: list[int]) -> list[int]:

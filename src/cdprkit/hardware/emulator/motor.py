@@ -4,7 +4,9 @@ The memory is the model's control table (:mod:`cdprkit.hardware.control_table`) 
 the e-Manual's initial values. A write is checked per register it covers: read-only
 registers give an access error; EEPROM registers give an access error while Torque Enable is
 1 (Protocol 2.0 firmwares); values outside a register's range give a data range error
-(``goal_position`` outside the position limits in position mode: a data limit error).
+(``goal_position`` outside the position limits in position mode: a data limit error); while
+the Bus Watchdog has tripped (register 98 = -1) writes to the goal registers give a data range
+error.
 """
 
 from __future__ import annotations
@@ -14,6 +16,8 @@ from ..control_table import ControlTable
 # Protocol 2.0 error numbers (status packet ERROR byte, bits 0-6)
 ERR_RESULT_FAIL, ERR_INSTRUCTION, ERR_CRC, ERR_RANGE, ERR_LENGTH, ERR_LIMIT, ERR_ACCESS = \
     range(1, 8)
+#: registers that a Bus Watchdog Error makes read-only (e-Manual, Bus Watchdog(98))
+GOAL_VALUES = frozenset({"goal_pwm", "goal_current", "goal_velocity", "goal_position"})
 # Protocol 1.0 error bits
 P1_INSTRUCTION, P1_RANGE, P1_CHECKSUM, P1_ANGLE = 0x40, 0x08, 0x10, 0x02
 
@@ -82,11 +86,16 @@ class MotorMemory:
                 return ERR_RESULT_FAIL  # torque cannot come on while a fault is latched
             if not lo <= raw <= hi:
                 return ERR_RANGE
+            if r.name in GOAL_VALUES and self._watchdog_error():
+                return ERR_RANGE  # Bus Watchdog Error: the goals are read-only
             if r.name == "goal_position" and self._position_limited():
                 mn, mx = self._limits()
                 if not mn <= raw <= mx:
                     return ERR_LIMIT
         return 0
+
+    def _watchdog_error(self) -> bool:
+        return "bus_watchdog" in self.table and self.get("bus_watchdog") == -1
 
     def _position_limited(self) -> bool:
         if self.table.protocol == 2:
@@ -108,7 +117,7 @@ class MotorMemory:
     def multi_turn(self) -> bool:
         """Extended-position (multi-turn) mode."""
         if self.table.protocol == 2:
-            return self.get("operating_mode") in (4, 5)
+            return self.get("operating_mode") != 3
         return self.get("cw_angle_limit") == 4095 and self.get("ccw_angle_limit") == 4095
 
     @staticmethod

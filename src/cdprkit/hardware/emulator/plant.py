@@ -123,6 +123,14 @@ class PlantSim:
 
         self.pc[PC_KP], self.pc[PC_KI], self.pc[PC_KD] = kp, ki, kd
 
+    def set_command_kind(self, kind: str) -> None:
+        """``motor_angle``: :meth:`advance` takes servo setpoints (the servo model closes
+        the loop); ``torque``: it takes motor torques (N m, reel-in positive) directly."""
+        from ...layouts import PC_KIND, CommandKind
+
+        code = {"motor_angle": CommandKind.MOTOR_ANGLE, "torque": CommandKind.TORQUE}[kind]
+        self.pc[PC_KIND] = float(int(code))
+
     def set_motor_limits(self, stall_torque: float, no_load_speed: float) -> None:
         """Stall torque (N m) and no-load speed (rad/s) of the servo model."""
         from ...layouts import PC_OMEGA_NOLOAD, PC_TAU_STALL
@@ -137,7 +145,8 @@ class PlantSim:
 
     def advance(self, t_end: float, setpoint: object, constant: object = None) -> None:
         """Step the plant from :attr:`t` to ``t_end`` in steps of :data:`DT`; ``setpoint``
-        is a callable ``f(t) -> (m,)`` motor angles (rad) or a fixed (m,) array;
+        is a callable ``f(t) -> (m,)`` motor angles (rad) or a fixed (m,) array (motor
+        torques in N m under :meth:`set_command_kind` ``torque``);
         ``constant(t0, t1)`` (optional) tells that ``f`` is constant on ``[t0, t1]``."""
         steps = int((t_end - self.t) / DT)
         if steps <= 0:

@@ -17,6 +17,21 @@ packets at a rate, absent motors, late motors (extra delay per packet), a motor 
 ``N`` status packets, a hardware error latched after ``N`` status packets (Hardware Error
 Status bit and the alert bit on 2.0, the status error bit on 1.0; the torque goes off as the
 Shutdown register prescribes), and latency spikes at a rate.
+
+Operating modes behind the motors (2.0): the position modes drive the servo model of the
+plant (position, extended position, and current-based position, whose torque is limited to
+``kt |Goal Current|``); **current mode** (Operating Mode 0) drives the plant with motor
+torques ``kt * Goal Current`` (clipped to Current Limit; ``kt`` the model's
+:attr:`~cdprkit.hardware.control_table.ControlTable.torque_constant`) when every motor is in
+it (a mix of current and position modes is emulated as position control). Present Position
+is multi-turn in every mode but position mode.
+
+**Bus Watchdog** (2.0, address 98, 20 ms units; e-Manual "Bus Watchdog"): while Torque
+Enable is 1 and the register is 1..127, a motor whose bus has carried no instruction packet
+for that long stops (position modes hold the present angle, current mode outputs no current)
+and sets the register to -1 (Bus Watchdog Error); the goal registers (Goal PWM, Current,
+Velocity, Position) then answer writes with a data range error until 0 is written to the
+register. The torque stays on, as on the servo.
 """
 
 from __future__ import annotations
@@ -42,8 +57,6 @@ from . import packets as P
 from .motor import ERR_CRC, ERR_INSTRUCTION, MotorMemory
 from .plant import PlantSim
 
-#: stall current (A) at 12 V per model (e-Manual), for Present Current from the torque
-STALL_CURRENT = {"MX-64(2.0)": 4.1, "MX-64": 4.1, "XM430-W350": 2.3}
 FAULT_NAMES = tuple(HW_ERROR_BITS.values())
 
 
@@ -162,7 +175,8 @@ class Emulator:
         self._apply_gains()
         self._rng = random.Random(self.faults.seed)
         self.counts = {"packets": 0, "bad_crc": 0, "answered": 0, "dropped": 0,
-                       "corrupted": 0, "spikes": 0, "ignored_baud": 0}
+                       "corrupted": 0, "spikes": 0, "ignored_baud": 0,
+                       "watchdog_trips": 0}
         self._t0 = time.monotonic()
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
@@ -171,6 +185,7 @@ class Emulator:
         self.error: BaseException | None = None
         self._switch: float | None = None
         self._lock = threading.Lock()
+        self._last_inst = 0.0  # time (s since start) of the last instruction packet
         self._sync_registers(0.0)
 
     # ------------------------------------------------------------------ lifecycle
@@ -225,6 +240,20 @@ class Emulator:
     def torque_on(self) -> dict[int, bool]:
         return {i: bool(s.mem.get("torque_enable")) for i, s in self.servos.items()}
 
+    def watchdog_tripped(self) -> dict[int, bool]:
+        """Per motor: Bus Watchdog Error (register 98 = -1)."""
+        if self.protocol != 2:
+            return {i: False for i in self.servos}
+        with self._lock:
+            self._check_watchdog(self.now())
+            return {i: s.mem.get("bus_watchdog") == -1 for i, s in self.servos.items()}
+
+    def motor_angles(self) -> np.ndarray:
+        """The simulated drums' motor angles now (rad, zero at home), in cable order."""
+        with self._lock:
+            self._advance(self.now())
+            return self.plant.motor_angles
+
     # ------------------------------------------------------------------ plant coupling
     def _apply_gains(self) -> None:
         from ...control.joint_pid import dynamixel_gains_to_si
@@ -263,10 +292,71 @@ class Emulator:
     def _goal_angle(self, s: _Servo) -> float:
         return (s.mem.get("goal_position") - s.zero) * TICK_RAD
 
+    def _current_mode(self) -> bool:
+        """Every motor in current mode (2.0 Operating Mode 0): torques drive the plant."""
+        return self.protocol == 2 and all(s.mem.get("operating_mode") == 0
+                                          for s in self.servos.values())
+
+    def _goal_torques(self) -> np.ndarray:
+        """Motor torques (N m, reel-in positive) of the Goal Current registers: the servo
+        turns towards +ticks (paying out) under positive current; a tripped watchdog
+        outputs none."""
+        t = self.table
+        out = np.zeros(len(self.servos))
+        for s in self.servos.values():
+            if s.mem.get("bus_watchdog") == -1:
+                continue
+            lim = s.mem.get("current_limit")
+            raw = max(-lim, min(lim, s.mem.get("goal_current")))
+            out[s.cable] = -t.torque_constant * t["goal_current"].to_si(raw)
+        return out
+
+    def _torque_limit(self) -> float:
+        """Servo-model torque limit (N m): the stall torque, or in current-based position
+        mode ``kt |Goal Current|`` (the smallest of the motors': one servo model)."""
+        t = self.table
+        lim = t.stall_torque
+        if self.protocol == 2:
+            for s in self.servos.values():
+                if s.mem.get("operating_mode") == 5:
+                    cur = min(abs(s.mem.get("goal_current")), s.mem.get("current_limit"))
+                    lim = min(lim, t.torque_constant * t["goal_current"].to_si(cur))
+        return lim
+
+    def _check_watchdog(self, now: float) -> None:
+        """Trip the Bus Watchdog of every armed motor whose bus has been silent longer than
+        its period (the plant is first brought to the moment it tripped)."""
+        if self.protocol != 2:
+            return
+        for s in self.servos.values():
+            wd = s.mem.get("bus_watchdog")
+            if wd <= 0 or not s.mem.get("torque_enable"):
+                continue
+            t_trip = self._last_inst + wd * 0.02
+            if now <= t_trip:
+                continue
+            self._advance(t_trip)
+            s.mem.set("bus_watchdog", -1)
+            self.counts["watchdog_trips"] += 1
+            # stop: hold the present angle (position modes; current mode: no current)
+            s.profile.start = s.profile.goal = float(self.plant.motor_angles[s.cable])
+            s.profile.T = 0.0
+
     def _advance(self, now: float) -> None:
-        """Bring the plant to ``now`` under the servos' profiles."""
+        """Bring the plant to ``now`` under the servos' profiles (or goal currents)."""
         servos = list(self.servos.values())
         self.plant.holding = not all(s.mem.get("torque_enable") for s in servos)
+        if self._current_mode():
+            self.plant.set_command_kind("torque")
+            try:
+                self.plant.advance(now, self._goal_torques())
+            except FloatingPointError:
+                for s in servos:
+                    self._latch(s, "overload")
+            self._sync_registers(now)
+            return
+        self.plant.set_command_kind("motor_angle")
+        self.plant.set_motor_limits(self._torque_limit(), self.table.no_load_speed)
 
         def setpoints(t: float) -> np.ndarray:
             out = np.empty(len(servos))
@@ -288,7 +378,7 @@ class Emulator:
         ang = self.plant.motor_angles
         spd = self.plant.motor_speeds
         tq = self.plant.torques
-        kt = self.table.stall_torque / STALL_CURRENT[self.table.model]
+        kt = self.table.torque_constant
         for s in self.servos.values():
             k = s.cable
             ticks = s.zero + round(ang[k] / TICK_RAD)
@@ -299,6 +389,8 @@ class Emulator:
                 s.mem.set("present_position", ticks)
                 s.mem.set("present_velocity", t["present_velocity"].from_si(spd[k]))
                 cur = -tq[k] / kt if s.mem.get("torque_enable") else 0.0
+                if s.mem.get("torque_enable") and self._current_mode():
+                    cur = -self._goal_torques()[k] / kt
                 lim = t["present_current"].bounds()
                 s.mem.set("present_current", max(lim[0], min(lim[1],
                                                              t["present_current"].from_si(cur))))
@@ -349,8 +441,10 @@ class Emulator:
         parser = P.Parser(self.protocol)
         try:
             while not self._stop.is_set():
-                r, _, _ = select.select([self._master], [], [], 0.05)
+                r, _, _ = select.select([self._master], [], [], 0.005)
                 if not r:
+                    with self._lock:
+                        self._check_watchdog(self.now())
                     continue
                 try:
                     data = os.read(self._master, 4096)
@@ -430,7 +524,10 @@ class Emulator:
         return inst == "ping" or (inst == "read" and level >= 1) or level >= 2
 
     def _handle(self, pkt: P.Packet, now: float) -> list[tuple[_Servo, bytes]]:
+        self._check_watchdog(now)
         self._advance(now)
+        if pkt.ok:
+            self._last_inst = now
         out: list[tuple[_Servo, bytes] | None] = []
         two = self.protocol == 2
         target = self.servos.get(pkt.id)
@@ -523,6 +620,7 @@ class Emulator:
                 target.mem.fault_bits = 0
                 target.mem.set("torque_enable", 0)
                 target.mem.set("hardware_error_status", 0)
+                target.mem.set("bus_watchdog", 0)
                 out.append(self._status(target, 0))
             elif target is not None:
                 out.append(self._status(target, ERR_INSTRUCTION))
