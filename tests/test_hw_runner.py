@@ -56,11 +56,18 @@ def test_length_limits_cover_the_workspace():
     assert np.all(lo < L) and np.all(L < hi)
 
 
-def test_runner_refuses_torque_controllers_and_estimators():
+def test_runner_refuses_mismatched_modes_watchdogs_and_estimators():
     cal = calibrate(RB, [1, 2, 3, 4], [0, 0, 0, 0])
     bus = Bus("/nonexistent")  # never opened: the refusals come first
-    with pytest.raises(ConfigError, match="position servos"):
-        run_hardware({**SC, "controller": {"type": "joint_pid", "output": "torque"}}, bus, cal)
+    torque = {**SC, "controller": {"type": "joint_pid", "output": "torque"}}
+    with pytest.raises(ConfigError, match="Goal Current in current mode"):
+        run_hardware(torque, bus, cal, HardwareOptions(mode="extended_position"))
+    with pytest.raises(ConfigError, match=r"Protocol 1\.0"):
+        run_hardware(torque, Bus("/nonexistent", protocol=1), cal)
+    with pytest.raises(ConfigError, match="need a position mode"):
+        run_hardware(SC, bus, cal, HardwareOptions(mode="current"))
+    with pytest.raises(ConfigError, match="shorter than 3 control periods"):
+        run_hardware(SC, bus, cal, HardwareOptions(rate=50, watchdog=0.04))
     with pytest.raises(ConfigError, match="estimator"):
         run_hardware({**SC, "estimator": {"kind": "alpha_beta"}}, bus, cal)
 

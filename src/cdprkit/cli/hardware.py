@@ -215,6 +215,17 @@ def run(scenario: Annotated[Path, typer.Argument(help="Scenario YAML (as for sim
             "--pid", help="Servo position P,I,D gains in register units (e.g. 240,100,600)."
         )] = None,
         retries: Annotated[int, typer.Option("--retries", help="Retries per transfer.")] = 2,
+        mode: Annotated[str | None, typer.Option(
+            "--mode", help="Servo operating mode: extended_position, position, "
+            "current_based_position (position commands) or current (torque and tension "
+            "commands); default by the controller's commands.")] = None,
+        goal_current: Annotated[float | None, typer.Option(
+            "--goal-current", help="Goal Current (A) capping current_based_position mode "
+            "(default: the Current Limit).")] = None,
+        watchdog: Annotated[float | None, typer.Option(
+            "--watchdog", help="Bus Watchdog period (s, 20 ms units; 0 off; default 5 "
+            "periods, at least 0.1 s): the servos stop when this host sends nothing for "
+            "that long.")] = None,
         latency: LatOpt = 16.0, json_out: JsonOpt = False) -> None:
     """Drive the robot through a scenario with the scenario's controller, on real servos."""
     from ..hardware.calibration import calibration_path, load_calibration
@@ -235,7 +246,8 @@ def run(scenario: Annotated[Path, typer.Argument(help="Scenario YAML (as for sim
         if len(gains) != 3:
             raise InputError(f"--pid: expected three integers P,I,D, got {pid!r}")
     opt = HardwareOptions(rate=rate, profile_velocity=profile_velocity,
-                          profile_acceleration=profile_acceleration, pid=gains)
+                          profile_acceleration=profile_acceleration, pid=gains, mode=mode,
+                          goal_current=goal_current, watchdog=watchdog)
     out_dir = out if out is not None else Path("out") / "runs" / f"{sc.name}-hw"
     bus = _bus(port, baud, protocol, retries, latency)
     try:

@@ -31,11 +31,11 @@ Current Limit, caps the servo's current) and ``current`` (default and required f
 commands). Protocol 1.0 drives position commands only.
 
 Bus Watchdog (2.0, register 98): armed at the start with ``watchdog`` seconds (default
-0.1 s, rounded to 20 ms units) just before the torque comes on, so that a host that crashes
-or stalls leaves motors that stop by themselves; cleared (0) at every exit the runner itself
-handles. A period that starts later than the watchdog period reads the register: a tripped
-watchdog (-1) stops the run (``watchdog``), since the servos ignore goals until it is
-cleared.
+5 control periods, at least 0.1 s, in 20 ms units) just before the torque comes on, so that
+a host that crashes or stalls leaves motors that stop by themselves; cleared (0) at every
+exit the runner itself handles. A period that starts later than the watchdog period reads
+the register: a tripped watchdog (-1) stops the run (``watchdog``), since the servos ignore
+goals until it is cleared.
 
 Safety: the measured cable lengths must stay inside the same limits as the commands (the
 pose from forward kinematics is recorded, not used to stop: with measured, slightly
@@ -86,7 +86,8 @@ class HardwareOptions:
     length_margin : m, widening of the per-cable length limits.
     start_tolerance : m, largest difference between the measured lengths and those of the
         reference's first pose at the start.
-    watchdog : s, Bus Watchdog period (0: not armed; ignored on models without one).
+    watchdog : s, Bus Watchdog period (0: not armed; ignored on models without one; None:
+        5 control periods, at least 0.1 s).
     goal_current : A, Goal Current in ``current_based_position`` mode (None: the Current
         Limit).
     """
@@ -99,7 +100,7 @@ class HardwareOptions:
     length_margin: float = 0.01
     start_tolerance: float = 0.01
     chunk_seconds: float = 1.0
-    watchdog: float = 0.1
+    watchdog: float | None = None
     goal_current: float | None = None
 
 
@@ -199,10 +200,12 @@ def run_hardware(scenario: Any, bus: Bus, calibration: Calibration,
     if bus.protocol == 1 and mode not in ("extended_position", "position"):
         raise ConfigError(f"--mode {mode!r}: Protocol 1.0 drives position and "
                           "extended_position only")
-    if not (math.isfinite(opt.watchdog) and opt.watchdog >= 0):
-        raise ConfigError(f"--watchdog must be >= 0 s, got {opt.watchdog}")
-    if 0 < opt.watchdog < 3.0 / opt.rate:
-        raise ConfigError(f"--watchdog {opt.watchdog:g} s is shorter than 3 control periods "
+    wd_period = (min(2.54, 0.02 * math.ceil(max(0.1, 5.0 / opt.rate) / 0.02 - 1e-9))
+                 if opt.watchdog is None else float(opt.watchdog))
+    if not (math.isfinite(wd_period) and 0 <= wd_period <= 2.54):
+        raise ConfigError(f"--watchdog must be 0 (off) or up to 2.54 s, got {wd_period}")
+    if 0 < wd_period < 3.0 / opt.rate:
+        raise ConfigError(f"--watchdog {wd_period:g} s is shorter than 3 control periods "
                           f"({3.0 / opt.rate:g} s at {opt.rate:g} Hz): ordinary jitter would "
                           "trip it")
     if calibration.robot != rb.name:
@@ -332,10 +335,10 @@ def run_hardware(scenario: Any, bus: Bus, calibration: Calibration,
         else:
             bus.sync_write_raw("goal_position", {i: int(t) for i, t in zip(ids, ticks,
                                                                              strict=True)})
-        if opt.watchdog > 0:
+        if wd_period > 0:
             for i in ids:
                 if bus.protocol == 2 and bus.has_watchdog(i):
-                    wd_units[i] = bus.set_watchdog(i, opt.watchdog)
+                    wd_units[i] = bus.set_watchdog(i, wd_period)
         for i in ids:
             bus.torque(i, True)
         chunk = max(1, int(opt.chunk_seconds / dt))
@@ -352,13 +355,13 @@ def run_hardware(scenario: Any, bus: Bus, calibration: Calibration,
                 time.sleep(due - now)
                 now = time.perf_counter()
             timing.lateness.append(now - due)
-            if wd_units and now - due > opt.watchdog:  # stalled past the watchdog period
+            if wd_units and now - due > wd_period:  # stalled past the watchdog period
                 wd_tripped = bus.watchdog_tripped(ids)
                 if wd_tripped:
                     raise WatchdogError(
                         f"the Bus Watchdog of motor(s) {wd_tripped} tripped at t = "
                         f"{k * dt:.4g} s: this host sent nothing for {now - due:.3g} s "
-                        f"(watchdog {opt.watchdog:g} s); the motors have stopped")
+                        f"(watchdog {wd_period:g} s); the motors have stopped")
             if now - due > dt:  # more than a period behind: re-anchor, no catch-up burst
                 t0 += now - due
             if k:
@@ -450,7 +453,7 @@ def run_hardware(scenario: Any, bus: Bus, calibration: Calibration,
                          "pid_registers": list(opt.pid) if opt.pid else None,
                          "length_limits": {"min": lmin, "max": lmax},
                          "command_limits": cmd_limits,
-                         "watchdog": {"period": opt.watchdog if wd_units else 0.0,
+                         "watchdog": {"period": wd_period if wd_units else 0.0,
                                       "registers": {str(i): u for i, u in wd_units.items()},
                                       "tripped": wd_tripped}},
             "timing": timing.summary(dt),
