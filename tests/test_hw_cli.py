@@ -220,3 +220,58 @@ def test_a_signal_keeps_the_log_and_switches_torque_off(emulator, capsys, tmp_pa
 
     assert len(read_run_dir(run_dir)) >= 40
     assert _torque(emu.port) == [0, 0, 0, 0]
+
+
+def test_a_crashed_host_leaves_motors_stopped_by_the_watchdog(emulator, capsys, tmp_path):
+    """SIGKILL: no torque-off, no cleanup; the Bus Watchdog the runner armed stops the
+    motors (on a clean exit it is disarmed: see the end of this test)."""
+    from cdprkit.hardware import Bus
+
+    emu = emulator()
+    cal = _calibrate(capsys, emu.port, tmp_path)
+    run_dir = tmp_path / "run"
+    proc = subprocess.Popen([sys.executable, "-m", "cdprkit", "hw", "run",
+                             str(_scenario(tmp_path, 20.0)), "--port", emu.port, "--baud",
+                             BAUD, "--calibration", str(cal), "--rate", "40", "--watchdog",
+                             "1.0", "--out", str(run_dir), "--latency", LATENCY], env=_env(),
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    t_end = time.monotonic() + 240
+    while not list((run_dir / "timeseries").glob("part-*.parquet")):
+        assert time.monotonic() < t_end and proc.poll() is None, proc.stderr.read()
+        time.sleep(0.1)
+    time.sleep(0.5)
+    assert proc.poll() is None, proc.stderr.read()
+    proc.kill()  # the host crashes mid-run
+    assert proc.wait(timeout=30) == -signal.SIGKILL
+    time.sleep(1.5)  # the watchdog period (1 s) passes
+    with Bus(emu.port, baud=int(BAUD), latency_ms=float(LATENCY)) as bus:
+        ids = [1, 2, 3, 4]
+        assert [bus.read_raw(i, "bus_watchdog", check=False) for i in ids] == [-1] * 4
+        assert [bus.read_raw(i, "torque_enable", check=False) for i in ids] == [1] * 4
+        seen = []
+        for _ in range(6):  # one second after the trip
+            seen.append([bus.read_raw(i, "present_position") for i in ids])
+            time.sleep(0.2)
+    import pandas as pd
+
+    parts = sorted((run_dir / "timeseries").glob("part-*.parquet"))
+    rec = pd.concat([pd.read_parquet(f) for f in parts])
+    ang = rec[[f"motor_angle_c{j}" for j in ids]].to_numpy()
+    per_s = 40  # rows per second at 40 Hz
+    running = np.max(np.abs(ang[per_s:] - ang[:-per_s])) / (2 * np.pi / 4096)  # ticks/s
+    still = np.ptp(np.array(seen), axis=0).max()
+    # the servos hold where they stopped (a small settling of the servo loop remains),
+    # while the path moved them hundreds of ticks per second
+    assert running > 300 and still < 0.1 * running, (running, still)
+    # a clean run afterwards clears the error, arms the watchdog and disarms it at the end
+    code, out = _cli(capsys, "hw", "home", "rehab1r2t", "--port", emu.port, "--baud", BAUD,
+                     "--calibration", str(cal), "--move", "--json")
+    assert code == 0, out  # --move clears the tripped watchdog, else the goals are refused
+    code, out = _cli(capsys, "hw", "run", str(_scenario(tmp_path, 0.5)), "--port", emu.port,
+                     "--baud", BAUD, "--calibration", str(cal), "--rate", "40", "--out",
+                     str(tmp_path / "run2"), "--json")
+    assert code == 0, out
+    meta = json.loads((tmp_path / "run2" / "metadata.json").read_text())
+    assert meta["hardware"]["watchdog"]["registers"] == {str(i): 25 for i in ids}
+    with Bus(emu.port, baud=int(BAUD), latency_ms=float(LATENCY)) as bus:
+        assert [bus.read_raw(i, "bus_watchdog") for i in ids] == [0] * 4

@@ -80,7 +80,7 @@ def test_current_mode_drives_the_plant_and_limits_are_checked(tmp_path):
         assert run.termination["reason"] == "completed", run.termination
         hw = run.metadata["hardware"]
         assert hw["mode"] == "current" and hw["watchdog"]["registers"] == {
-            str(i): 5 for i in IDS}  # 5 periods at 50 Hz, at least 0.1 s
+            str(i): 25 for i in IDS}  # 5 periods at 50 Hz, at least 0.5 s
         # the platform followed the path under current commands alone
         assert np.ptp(run["x"]) > 0.03
         assert np.max(np.abs(run["x"] - run["x_ref"])) < 0.01

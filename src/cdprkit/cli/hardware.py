@@ -127,7 +127,8 @@ def home(robot: Annotated[str, typer.Argument(help="Robot name or YAML file.")],
     Without a calibration file (or with --recalibrate) the platform must be held at the
     known pose: the encoders are read and the drum zeros written to the calibration file.
     With one, the measured lengths are compared with the IK at the pose (exit 1 when they
-    disagree by more than --tol); --move first drives the motors there.
+    disagree by more than --tol); --move first drives the motors there (clearing a tripped
+    Bus Watchdog).
     """
     import time
 
@@ -172,6 +173,9 @@ def home(robot: Annotated[str, typer.Argument(help="Robot name or YAML file.")],
 
                 qq = rb.home_pose if q is None else q
                 goal = cal.ticks(motor_angles_from_lengths(rb, ik(rb, qq).lengths))
+                for i in want:  # a tripped Bus Watchdog refuses goals until cleared
+                    if protocol == 2 and bus.has_watchdog(i):
+                        bus.set_watchdog(i, 0)
                 bus.sync_write_raw("goal_position", {i: int(g) for i, g in zip(want, goal,
                                                                                  strict=True)})
                 for i in want:
@@ -224,7 +228,7 @@ def run(scenario: Annotated[Path, typer.Argument(help="Scenario YAML (as for sim
             "(default: the Current Limit).")] = None,
         watchdog: Annotated[float | None, typer.Option(
             "--watchdog", help="Bus Watchdog period (s, 20 ms units; 0 off; default 5 "
-            "periods, at least 0.1 s): the servos stop when this host sends nothing for "
+            "periods, at least 0.5 s): the servos stop when this host sends nothing for "
             "that long.")] = None,
         latency: LatOpt = 16.0, json_out: JsonOpt = False) -> None:
     """Drive the robot through a scenario with the scenario's controller, on real servos."""

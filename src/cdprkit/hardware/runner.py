@@ -31,7 +31,8 @@ Current Limit, caps the servo's current) and ``current`` (default and required f
 commands). Protocol 1.0 drives position commands only.
 
 Bus Watchdog (2.0, register 98): armed at the start with ``watchdog`` seconds (default
-5 control periods, at least 0.1 s, in 20 ms units) just before the torque comes on, so that
+5 control periods, at least 0.5 s, in 20 ms units: a loaded desktop stalls for a few
+hundred ms now and then) just before the torque comes on, so that
 a host that crashes or stalls leaves motors that stop by themselves; cleared (0) at every
 exit the runner itself handles. A period that starts later than the watchdog period reads
 the register: a tripped watchdog (-1) stops the run (``watchdog``), since the servos ignore
@@ -87,7 +88,7 @@ class HardwareOptions:
     start_tolerance : m, largest difference between the measured lengths and those of the
         reference's first pose at the start.
     watchdog : s, Bus Watchdog period (0: not armed; ignored on models without one; None:
-        5 control periods, at least 0.1 s).
+        5 control periods, at least 0.5 s).
     goal_current : A, Goal Current in ``current_based_position`` mode (None: the Current
         Limit).
     """
@@ -200,7 +201,7 @@ def run_hardware(scenario: Any, bus: Bus, calibration: Calibration,
     if bus.protocol == 1 and mode not in ("extended_position", "position"):
         raise ConfigError(f"--mode {mode!r}: Protocol 1.0 drives position and "
                           "extended_position only")
-    wd_period = (min(2.54, 0.02 * math.ceil(max(0.1, 5.0 / opt.rate) / 0.02 - 1e-9))
+    wd_period = (min(2.54, 0.02 * math.ceil(max(0.5, 5.0 / opt.rate) / 0.02 - 1e-9))
                  if opt.watchdog is None else float(opt.watchdog))
     if not (math.isfinite(wd_period) and 0 <= wd_period <= 2.54):
         raise ConfigError(f"--watchdog must be 0 (off) or up to 2.54 s, got {wd_period}")
@@ -249,6 +250,8 @@ def run_hardware(scenario: Any, bus: Bus, calibration: Calibration,
                 bus.attach(i)
         bus.torque_off_all(ids)
         for i in ids:
+            if bus.protocol == 2 and bus.has_watchdog(i):
+                bus.set_watchdog(i, 0)  # clear an earlier trip: goals are refused until then
             bus.set_mode(i, mode)
             if not torque_cmd:
                 bus.set_profile(i, opt.profile_velocity, opt.profile_acceleration)
