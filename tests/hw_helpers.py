@@ -1,10 +1,20 @@
-"""Shared helpers of the hardware tests: a hard deadline per test (no test can hang CI)."""
+"""Shared helpers of the hardware tests: a hard deadline per test (no test can hang CI) and
+the emulator in its own process."""
 
 from __future__ import annotations
 
+import json
+import os
+import select
 import signal
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
+
+BAUD = "1000000"
+SRC = str(Path(__file__).resolve().parents[1] / "src")
 
 
 class Deadline(Exception):
@@ -26,3 +36,34 @@ def deadline():
     finally:
         signal.alarm(0)
         signal.signal(signal.SIGALRM, old)
+
+
+def subprocess_env() -> dict[str, str]:
+    env = dict(os.environ)
+    env["PYTHONPATH"] = SRC + os.pathsep + env.get("PYTHONPATH", "")
+    return env
+
+
+class EmulatorProcess:
+    """`cdpr hw emulate rehab1r2t --json` in its own process (no GIL contention with the
+    client); ``port`` is its pty."""
+
+    def __init__(self, *args: str) -> None:
+        self.proc = subprocess.Popen(
+            [sys.executable, "-m", "cdprkit", "hw", "emulate", "rehab1r2t", "--json",
+             "--baud", BAUD, *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+            env=subprocess_env(), text=True)
+        r, _, _ = select.select([self.proc.stdout], [], [], 240)  # a clean clone compiles
+        if not r:
+            self.proc.kill()
+            raise RuntimeError("the emulator did not start within 240 s")
+        self.info = json.loads(self.proc.stdout.readline())
+        self.port = self.info["port"]
+
+    def stop(self) -> int:
+        self.proc.send_signal(signal.SIGTERM)
+        try:
+            return self.proc.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            raise

@@ -5,8 +5,6 @@ faults ending in a clean state, interrupts."""
 from __future__ import annotations
 
 import json
-import os
-import select
 import signal
 import subprocess
 import sys
@@ -17,10 +15,8 @@ import numpy as np
 import pytest
 
 from cdprkit.cli import main
-from hw_helpers import deadline  # noqa: F401
+from hw_helpers import BAUD, EmulatorProcess, deadline, subprocess_env  # noqa: F401
 
-BAUD = "1000000"
-SRC = str(Path(__file__).resolve().parents[1] / "src")
 SCENARIO = """\
 schema_version: 1
 name: hw-infinity
@@ -31,34 +27,6 @@ plant: {{model: rigid_winch}}
 controller: {{type: joint_pid, output: servo}}
 trajectory: {{type: infinity, axis: x, width: 0.08, height: 0.04, period: 3.0}}
 """
-
-
-def _env() -> dict[str, str]:
-    env = dict(os.environ)
-    env["PYTHONPATH"] = SRC + os.pathsep + env.get("PYTHONPATH", "")
-    return env
-
-
-class EmulatorProcess:
-    def __init__(self, *args: str) -> None:
-        self.proc = subprocess.Popen(
-            [sys.executable, "-m", "cdprkit", "hw", "emulate", "rehab1r2t", "--json",
-             "--baud", BAUD, *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-            env=_env(), text=True)
-        r, _, _ = select.select([self.proc.stdout], [], [], 240)  # a clean clone compiles
-        if not r:
-            self.proc.kill()
-            raise RuntimeError("the emulator did not start within 240 s")
-        self.info = json.loads(self.proc.stdout.readline())
-        self.port = self.info["port"]
-
-    def stop(self) -> int:
-        self.proc.send_signal(signal.SIGTERM)
-        try:
-            return self.proc.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            self.proc.kill()
-            raise
 
 
 @pytest.fixture
@@ -202,7 +170,7 @@ def test_a_signal_keeps_the_log_and_switches_torque_off(emulator, capsys, tmp_pa
     proc = subprocess.Popen([sys.executable, "-m", "cdprkit", "hw", "run",
                              str(_scenario(tmp_path, 20.0)), "--port", emu.port, "--baud",
                              BAUD, "--calibration", str(cal), "--rate", "40", "--out",
-                             str(run_dir), "--latency", LATENCY], env=_env(),
+                             str(run_dir), "--latency", LATENCY], env=subprocess_env(),
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     t_end = time.monotonic() + 240
     while not list((run_dir / "timeseries").glob("part-*.parquet")):
@@ -233,8 +201,9 @@ def test_a_crashed_host_leaves_motors_stopped_by_the_watchdog(emulator, capsys, 
     proc = subprocess.Popen([sys.executable, "-m", "cdprkit", "hw", "run",
                              str(_scenario(tmp_path, 20.0)), "--port", emu.port, "--baud",
                              BAUD, "--calibration", str(cal), "--rate", "40", "--watchdog",
-                             "1.0", "--out", str(run_dir), "--latency", LATENCY], env=_env(),
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                             "1.0", "--out", str(run_dir), "--latency", LATENCY],
+                            env=subprocess_env(), stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
     t_end = time.monotonic() + 240
     while not list((run_dir / "timeseries").glob("part-*.parquet")):
         assert time.monotonic() < t_end and proc.poll() is None, proc.stderr.read()

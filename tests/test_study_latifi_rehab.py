@@ -60,3 +60,17 @@ def test_quick_study_runs():
 def test_full_study_runs_all_11_cases():
     res = L.run(quick=False)
     assert [r["case"] for r in res.rows] == list(range(1, 12))
+
+
+def test_hardware_options_are_refused_where_they_do_not_apply(tmp_path, capsys):
+    from cdprkit.cli import main
+    from cdprkit.errors import InputError
+    from cdprkit.studies import run_study
+
+    with pytest.raises(InputError, match="--port: study 'inel-smc' has no such option"):
+        run_study("inel-smc", quick=True, out=tmp_path / "x", port="/dev/null")
+    assert main(["study", "latifi-rehab", "--quick", "--baud", "1000000",
+                 "--out", str(tmp_path / "y")]) == 2
+    assert "--baud needs --port" in capsys.readouterr().err
+    assert not (tmp_path / "x").exists() and not (tmp_path / "y").exists()
+

@@ -130,7 +130,6 @@ def home(robot: Annotated[str, typer.Argument(help="Robot name or YAML file.")],
     disagree by more than --tol); --move first drives the motors there (clearing a tripped
     Bus Watchdog).
     """
-    import time
 
     import numpy as np
 
@@ -169,23 +168,13 @@ def home(robot: Annotated[str, typer.Argument(help="Robot name or YAML file.")],
                 raise InputError(f"--ids {want} differ from the calibration's {cal.ids}")
             want = cal.ids
             if move:
-                from ..kinematics import ik, motor_angles_from_lengths
+                from ..hardware.errors import LimitError
+                from ..hardware.runner import move_to_pose
 
-                qq = rb.home_pose if q is None else q
-                goal = cal.ticks(motor_angles_from_lengths(rb, ik(rb, qq).lengths))
-                for i in want:  # a tripped Bus Watchdog refuses goals until cleared
-                    if protocol == 2 and bus.has_watchdog(i):
-                        bus.set_watchdog(i, 0)
-                bus.sync_write_raw("goal_position", {i: int(g) for i, g in zip(want, goal,
-                                                                                 strict=True)})
-                for i in want:
-                    bus.torque(i, True)
-                t_end = time.monotonic() + 10.0
-                while time.monotonic() < t_end:
-                    now = [bus.read_raw(i, "present_position") for i in want]
-                    if max(abs(a - b) for a, b in zip(now, goal, strict=True)) <= 2:
-                        break
-                    time.sleep(0.05)
+                try:
+                    move_to_pose(bus, rb, cal, rb.home_pose if q is None else q)
+                except LimitError:
+                    pass  # not there in time: the check below reports how far off
                 action = "moved and checked"
             ticks = [bus.read_raw(i, "present_position") for i in want]
     finally:

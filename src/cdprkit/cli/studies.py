@@ -24,17 +24,19 @@ def _print(res: Any, paths: dict[str, Any], label: str = "report") -> None:
     console.print(f"{label}: {paths['report']}", highlight=False, soft_wrap=True)
 
 
-def _run(name: str, quick: bool, out: Path | None, json_out: bool) -> tuple[Any, Any]:
+def _run(name: str, quick: bool, out: Path | None, json_out: bool,
+         options: dict[str, Any] | None = None) -> tuple[Any, Any]:
     from .. import studies
     from ..studies.common import check_study_dir
 
     study = studies.get_study(name)  # unknown names fail before any work
     out = check_study_dir(out if out is not None else studies.default_out(study.name),
                           name="--out")  # a file, foreign files, no permission: before work
+    options = options or {}
     run_study = studies.run_study
     if json_out:
         with compile_notice():
-            res, paths = run_study(study.name, quick=quick, out=out)
+            res, paths = run_study(study.name, quick=quick, out=out, **options)
         return res, paths
     from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 
@@ -42,9 +44,10 @@ def _run(name: str, quick: bool, out: Path | None, json_out: bool) -> tuple[Any,
     with compile_notice(), Progress(SpinnerColumn(), TextColumn("{task.description}"),
                                     TimeElapsedColumn(), console=err_console,
                                     transient=True) as bar:
-        bar.add_task(f"running study {study.name} ({'quick' if quick else 'full'})",
+        where = f" on {options['port']}" if "port" in options else ""
+        bar.add_task(f"running study {study.name} ({'quick' if quick else 'full'}){where}",
                      total=None)
-        res, paths = run_study(study.name, quick=quick, out=out)
+        res, paths = run_study(study.name, quick=quick, out=out, **options)
     return res, paths
 
 
@@ -57,10 +60,33 @@ def study(
     out: Annotated[Path | None, typer.Option("--out", help="Output directory (default "
                                              "out/study-NAME): new, empty, or written by an "
                                              "earlier study (other files are refused).")] = None,
+    port: Annotated[str | None, typer.Option(
+        "--port", help="Run the study's cases on Dynamixel servos at this serial port "
+        "(latifi-rehab; `cdpr hw emulate` gives an emulated one) instead of simulating.")
+    ] = None,
+    baud: Annotated[int | None, typer.Option(
+        "--baud", help="With --port: baud rate (bps, default 57600).")] = None,
+    calibration: Annotated[Path | None, typer.Option(
+        "--calibration", help="With --port: calibration file (default: calibrate at the "
+        "home pose, where the platform must be).")] = None,
+    rate: Annotated[float | None, typer.Option(
+        "--rate", help="With --port: control rate on the bus (Hz, default 50).")] = None,
+    latency: Annotated[float | None, typer.Option(
+        "--latency", help="With --port: the serial adapter's latency (ms, default 16).")
+    ] = None,
     json_out: JsonOpt = False,
 ) -> None:
     """Reproduce a paper's experiment: figures, a table and a comparison with the paper."""
-    res, paths = _run(name, quick, out, json_out)
+    from ..errors import InputError
+
+    extra = {"baud": baud, "calibration": calibration, "rate": rate, "latency_ms": latency}
+    options: dict[str, Any] = {k: v for k, v in extra.items() if v is not None}
+    if options and port is None:
+        flag = next(iter(options)).replace("latency_ms", "latency")
+        raise InputError(f"--{flag} needs --port (it sets how the study talks to servos)")
+    if port is not None:
+        options["port"] = port
+    res, paths = _run(name, quick, out, json_out, options)
     if json_out:
         print_json(_summary(res, paths))
     else:

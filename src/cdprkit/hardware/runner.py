@@ -148,6 +148,45 @@ def length_limits(robot: Robot, margin: float, points: int = 5) -> tuple[np.ndar
     return L.min(axis=0) - margin, L.max(axis=0) + margin
 
 
+def move_to_pose(bus: Bus, robot: Robot, calibration: Calibration, pose: object,
+                 timeout: float = 10.0, tol_ticks: int = 2,
+                 profile: tuple[float, float] | None = None) -> np.ndarray:
+    """Drive the motors to the IK of ``pose`` under the servos' own position loop and wait
+    until every encoder is within ``tol_ticks`` of its goal (a tripped Bus Watchdog is
+    cleared first: it refuses goals). ``profile`` (rad/s, rad/s^2; RAM registers) is
+    written first when given. Returns the encoder readings; the torque stays on.
+
+    Raises
+    ------
+    LimitError
+        The motors did not get there within ``timeout`` s (the motor farthest off named).
+    """
+    from ..kinematics import ik, motor_angles_from_lengths
+
+    ids = list(calibration.ids)
+    goal = calibration.ticks(motor_angles_from_lengths(
+        robot, ik(robot, np.asarray(pose, float), check_bounds=False).lengths))
+    for i in ids:
+        if bus.protocol == 2 and bus.has_watchdog(i):
+            bus.set_watchdog(i, 0)
+        if profile is not None:
+            bus.set_profile(i, *profile)
+    bus.sync_write_raw("goal_position", {i: int(g) for i, g in zip(ids, goal, strict=True)})
+    for i in ids:
+        bus.torque(i, True)
+    t_end = time.monotonic() + timeout
+    while True:
+        now = np.array([bus.read_raw(i, "present_position") for i in ids])
+        off = np.abs(now - goal)
+        if off.max() <= tol_ticks:
+            return now
+        if time.monotonic() > t_end:
+            j = int(np.argmax(off))
+            raise LimitError(f"motor {ids[j]} is still {int(off[j])} ticks from the pose "
+                             f"{np.asarray(pose).tolist()} after {timeout:g} s")
+        time.sleep(0.05)
+
+
 def run_hardware(scenario: Any, bus: Bus, calibration: Calibration,
                  options: HardwareOptions | None = None, out_dir: str | Path | None = None,
                  robot: Robot | None = None) -> Any:

@@ -64,15 +64,27 @@ def default_out(name: str) -> Path:
     return Path("out") / f"study-{name}"
 
 
-def run_study(name: str, quick: bool = False,
-              out: str | Path | None = None) -> tuple[StudyResult, dict[str, Any]]:
+def run_study(name: str, quick: bool = False, out: str | Path | None = None,
+              **options: Any) -> tuple[StudyResult, dict[str, Any]]:
     """Run study ``name`` and write its outputs atomically into ``out``.
+
+    ``options`` go to the study's ``run`` (e.g. ``port=...`` for ``latifi-rehab`` on
+    hardware); an option the study does not take is refused before any work.
 
     Returns the result and the written paths (``dir``, ``report``, ``table``, ``csv``,
     ``figures``).
     """
+    import inspect
+
+    from ..errors import InputError
+
     study = get_study(name)
-    res = study.run(quick)
+    params = inspect.signature(study.run).parameters
+    for key in options:
+        if key == "quick" or key not in params:
+            raise InputError(f"--{key.replace('_', '-')}: study {study.name!r} has no such "
+                             "option (only latifi-rehab runs on hardware, with --port)")
+    res = study.run(quick, **options)
     paths = write_study(res, out if out is not None else default_out(name))
     return res, paths
 

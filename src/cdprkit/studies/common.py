@@ -105,7 +105,7 @@ class Study:
     title: str
     seed: str
     description: str
-    run: Callable[[bool], StudyResult]
+    run: Callable[..., StudyResult]  # run(quick, **options)
 
 
 # ----------------------------------------------------------------------------- simulation

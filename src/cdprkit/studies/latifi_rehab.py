@@ -24,12 +24,25 @@ case 11 is 20 x 20 cm. The findings checked:
 1. the smallest acceleration (case 3) gives the best steady state: the smallest ISE (x + y);
 2. fewer via points give a better transient: ITAE falls from 400 (case 2) to 200 (case 7) to
    100 (case 8) via points.
+
+On hardware (``port``; ``cdpr study latifi-rehab --port P``): the same scenario files and
+controller run on the servos at ``port`` through the real-time runner
+(:func:`cdprkit.hardware.runner.run_hardware`: extended-position mode, the register gains
+written to Position P/I/D Gain, the via-point setpoints sent as Goal Position at ``rate``),
+and the recorded runs are scored by the same :func:`_row`, rows marked ``source:
+hardware``. Calibration: a calibration file (``calibration``), or, without one, the drum
+zeros read at the home pose, where the platform must be when the study starts (as for
+``cdpr hw home --recalibrate``). Before each case the servos drive the platform to the case's
+first pose (:func:`cdprkit.hardware.runner.move_to_pose`). The quick hardware form runs the
+quick cases for their first :data:`HW_QUICK_SECONDS` s only (short enough for CI on the
+emulator); its verdicts are computed on those truncated runs and say so.
 """
 
 from __future__ import annotations
 
 import math
 import time
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -59,6 +72,10 @@ CASES: dict[int, tuple[dict[str, Any], int, str]] = {
     11: ({"type": "rectangle", "width": 0.2, "height": 0.2}, 100, "fast"),
 }
 QUICK_CASES = (2, 3, 7, 8)
+#: s, length of each case of the quick hardware form
+HW_QUICK_SECONDS = 3.0
+#: rad/s, rad/s^2: servo profile of the moves to each case's first pose
+MOVE_PROFILE = (3.0, 20.0)
 
 #: Table 7 (ISE, IAE, ITAE x 10^3) and Table 8 (MSE) as printed; units not stated
 PAPER_T7 = {
@@ -173,12 +190,28 @@ def claims(found: list[dict[str, Any]]) -> list[dict[str, str]]:
     return out
 
 
-def _text(rows: list[dict[str, Any]], found: list[dict[str, Any]]) -> list[str]:
-    text = ["Simulated with the joint_pid servo controller, the MX-64 servo model with the "
-            "register gains P, I, D = 240, 100, 600 (SI via dynamixel_gains_to_si), the "
-            "elastic cable plant at 500 Hz; metrics in SI units (m^2 s, m s, m s^2, m^2; phi "
-            "in rad). The thesis' Tables 7-8 state no units and measure with OptiTrack; its "
-            "rows stand beside ours for their ordering, not their values."]
+def _text(rows: list[dict[str, Any]], found: list[dict[str, Any]],
+          hardware: dict[str, Any] | None = None) -> list[str]:
+    if hardware is None:
+        where = "in simulation"
+        text = ["Simulated with the joint_pid servo controller, the MX-64 servo model with "
+                "the register gains P, I, D = 240, 100, 600 (SI via dynamixel_gains_to_si), "
+                "the elastic cable plant at 500 Hz; metrics in SI units (m^2 s, m s, m s^2, "
+                "m^2; phi in rad). The thesis' Tables 7-8 state no units and measure with "
+                "OptiTrack; its rows stand beside ours for their ordering, not their values."]
+    else:
+        where = "on the hardware runs"
+        cut = (f" Quick form: each case ran for its first {hardware['case_seconds']:g} s "
+               "only, so the findings below are checked on truncated runs."
+               if hardware["case_seconds"] else "")
+        text = [f"Run on the servos at {hardware['port']} ({hardware['baud']} bps, Protocol "
+                f"2.0, motors {hardware['ids']}) by the real-time runner at "
+                f"{hardware['rate']:g} Hz: the joint_pid servo controller's goal positions, "
+                "the register gains P, I, D = 240, 100, 600 written to the servos; poses "
+                "from the encoders by forward kinematics; metrics in SI units (m^2 s, m s, "
+                "m s^2, m^2; phi in rad), scored as the simulated runs. The thesis' Tables "
+                "7-8 state no units and measure with OptiTrack; its rows stand beside ours "
+                "for their ordering, not their values." + cut]
     for f in found:
         nums = ", ".join(f"{k}: {v:.3g}" for k, v in f["numbers"].items())
         verdict = "holds" if f["holds"] else "does not hold"
@@ -191,11 +224,11 @@ def _text(rows: list[dict[str, Any]], found: list[dict[str, Any]]) -> list[str]:
             durs = ", ".join(f"{k}: {v:.3g} s" for k, v in f["durations"].items())
             extra += (f"; by the time average MSE x + y the best is case {f['best_case_mse']}"
                       f" (run lengths {durs})")
-        text.append(f"Finding: {f['finding']} - {verdict} in simulation{extra}. {nums}.")
+        text.append(f"Finding: {f['finding']} - {verdict} {where}{extra}. {nums}.")
     return text
 
 
-def _figure(runs: dict[int, Any]) -> Figure:
+def _figure(runs: dict[int, Any], label: str = "Simulated") -> Figure:
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(6, 5))
     for c, run in runs.items():
@@ -207,22 +240,90 @@ def _figure(runs: dict[int, Any]) -> Figure:
     ax.set_aspect("equal")
     ax.legend(fontsize=7)
     fig.tight_layout()
-    return Figure("paths", "Simulated platform paths of the cases (reference dashed)", png(fig))
+    return Figure("paths", f"{label} platform paths of the cases (reference dashed)", png(fig))
 
 
-def run(quick: bool = False) -> StudyResult:
-    """Simulate the cases (``quick``: cases 2, 3, 7 and 8, the ones the findings compare)."""
+def _hardware_runs(cases: tuple[int, ...], quick: bool, port: str, baud: int,
+                   calibration: str | Path | None, rate: float, latency_ms: float
+                   ) -> tuple[dict[int, Any], dict[str, Any]]:
+    """Run the cases on the servos at ``port`` (see the module docstring); returns the
+    recorded runs and what the report states about the bus."""
+    from ..errors import HardwareError
+    from ..hardware import Bus
+    from ..hardware.calibration import calibrate, load_calibration
+    from ..hardware.runner import HardwareOptions, move_to_pose, run_hardware
+    from ..model import load_robot
+    from ..trajectory import build_trajectory
+
+    rb = load_robot("rehab1r2t")
+    cal = None if calibration is None else load_calibration(calibration, rb)
+    ids = list(cal.ids) if cal is not None else list(range(1, rb.n_cables + 1))
+    opt = HardwareOptions(rate=rate, pid=REGISTER_GAINS)
+    runs: dict[int, Any] = {}
+    per_case: dict[str, Any] = {}
+    with Bus(port, baud=baud, protocol=2, latency_ms=latency_ms) as bus:
+        try:
+            for i in ids:
+                bus.attach(i)
+            bus.torque_off_all(ids)
+            for i in ids:
+                bus.set_mode(i, "extended_position")
+                bus.set_pid(i, *REGISTER_GAINS)
+            if cal is None:  # the platform is at the home pose now
+                cal = calibrate(rb, ids, [bus.read_raw(i, "present_position") for i in ids])
+            for c in cases:
+                sc = scenario(c, rate=rate)
+                if quick:
+                    sc["duration"] = min(sc["duration"], HW_QUICK_SECONDS)
+                q0 = build_trajectory(sc["trajectory"], rb).evaluate(np.zeros(1))[0][0]
+                move_to_pose(bus, rb, cal, q0, profile=MOVE_PROFILE)
+                r = run_hardware(sc, bus, cal, opt, robot=rb)
+                term = r.termination
+                if not term["completed"]:
+                    raise HardwareError(f"study case {c} on {port} stopped at t = "
+                                        f"{term['time']:.4g} s ({term['reason']}): "
+                                        f"{term['message']}")
+                used = [f"{a}{s}" for a in AXES for s in ("", "_ref")]
+                if not all(np.all(np.isfinite(r[k])) for k in used):
+                    raise HardwareError(f"study case {c} on {port}: non-finite poses")
+                runs[c] = r
+                per_case[str(c)] = {"timing": r.metadata["timing"],
+                                    "bus": r.metadata["bus"]["stats"],
+                                    "duration": sc["duration"]}
+        finally:
+            bus.torque_off_all(ids)
+    info = {"port": port, "baud": baud, "protocol": 2, "rate": rate, "ids": ids,
+            "calibration": str(calibration) if calibration is not None else
+            "read at the home pose at the start",
+            "case_seconds": HW_QUICK_SECONDS if quick else 0.0, "cases": per_case}
+    return runs, info
+
+
+def run(quick: bool = False, port: str | None = None, baud: int = 57600,
+        calibration: str | Path | None = None, rate: float = 50.0,
+        latency_ms: float = 16.0) -> StudyResult:
+    """Simulate the cases (``quick``: cases 2, 3, 7 and 8, the ones the findings compare),
+    or with ``port`` run them on the Dynamixel servos there (Protocol 2.0 at ``baud`` bps,
+    the runner at ``rate`` Hz, ``latency_ms`` the serial adapter's latency; ``calibration``
+    a calibration file, or None: calibrate at the home pose)."""
     from ..sim import simulate
 
     t0 = time.perf_counter()
     cases = QUICK_CASES if quick else tuple(CASES)
     rows, runs = [], {}
-    for c in cases:
-        sc = scenario(c)
-        r = simulate(sc)
-        check_run(r, sc["name"])
-        rows.append(_row(c, r))
-        runs[c] = r
+    hw = None
+    if port is not None:
+        runs, hw = _hardware_runs(cases, quick, port, int(baud), calibration, float(rate),
+                                  float(latency_ms))
+        for c in cases:
+            rows.append({**_row(c, runs[c]), "source": "hardware"})
+    else:
+        for c in cases:
+            sc = scenario(c)
+            r = simulate(sc)
+            check_run(r, sc["name"])
+            rows.append(_row(c, r))
+            runs[c] = r
     found = verdicts(rows)
     paper = [{"case": c, **{f"{m}_{a}": PAPER_T7[c][3 * i + j]
                             for i, m in enumerate(("ISE", "IAE", "ITAE_1e3"))
@@ -231,12 +332,18 @@ def run(quick: bool = False) -> StudyResult:
               "units": "not stated in the thesis"} for c in cases]
     columns = ["case", "shape", "via_points", "profile", "duration"] + [
         f"{m}_{a}" for m in METRICS for a in AXES]
+    settings: dict[str, Any] = {"register_gains": REGISTER_GAINS,
+                                "profiles": {"fast": FAST, "slow": SLOW},
+                                "cases": {c: scenario(c) for c in cases}, "findings": found}
+    if hw is not None:
+        columns.append("source")
+        settings["hardware"] = hw
+        settings["cases"] = {c: {**scenario(c, rate=hw["rate"]),
+                                 "duration": hw["cases"][str(c)]["duration"]} for c in cases}
     return StudyResult(NAME, TITLE, "002", quick, columns, rows, paper,
-                       _text(rows, found),
-                       {"register_gains": REGISTER_GAINS, "profiles": {"fast": FAST,
-                                                                      "slow": SLOW},
-                        "cases": {c: scenario(c) for c in cases}, "findings": found},
-                       [_figure(runs)], time.perf_counter() - t0, claims=claims(found))
+                       _text(rows, found, hw), settings,
+                       [_figure(runs, "Simulated" if hw is None else "Recorded (hardware)")],
+                       time.perf_counter() - t0, claims=claims(found))
 
 
 STUDY = Study(NAME, TITLE, "002",
