@@ -226,8 +226,8 @@ def test_a_crashed_host_leaves_motors_stopped_by_the_watchdog(emulator, capsys, 
     parts = sorted((run_dir / "timeseries").glob("part-*.parquet"))
     rec = pd.concat([pd.read_parquet(f) for f in parts])
     ang = rec[[f"motor_angle_c{j}" for j in ids]].to_numpy()
-    per_s = 40  # rows per second at 40 Hz
-    running = np.max(np.abs(ang[per_s:] - ang[:-per_s])) / (2 * np.pi / 4096)  # ticks/s
+    w = 10  # rows: 0.25 s at 40 Hz
+    running = np.max(np.abs(ang[w:] - ang[:-w])) / (2 * np.pi / 4096) * 40 / w  # ticks/s
     still = np.ptp(np.array(seen), axis=0).max()
     # the servos hold where they stopped (a small settling of the servo loop remains),
     # while the path moved them hundreds of ticks per second

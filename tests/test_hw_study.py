@@ -44,3 +44,22 @@ def test_quick_study_runs_on_the_emulated_servos(tmp_path, capsys):
     assert torque == [0, 0, 0, 0] and watchdog == [0, 0, 0, 0]
     report = Path(res["report"]).read_text(encoding="utf-8")
     assert "on the hardware runs" in report and "truncated runs" in report
+
+
+def test_a_fault_during_a_case_stops_the_study_with_exit_1(tmp_path, capsys):
+    from cdprkit.cli import main
+    from cdprkit.hardware import Bus
+
+    emu = EmulatorProcess("--hw-error", "2:overload:150")
+    try:
+        code = main(["study", "latifi-rehab", "--quick", "--port", emu.port, "--baud", BAUD,
+                     "--latency", "60", "--out", str(tmp_path / "study"), "--json"])
+        err = capsys.readouterr().err
+        with Bus(emu.port, baud=int(BAUD), latency_ms=60) as bus:
+            torque = [bus.read_raw(i, "torque_enable", check=False) for i in (1, 2, 3, 4)]
+    finally:
+        assert emu.stop() == 0
+    assert code == 1, err
+    assert "study case 2" in err and "hardware_error" in err and "motor 2" in err
+    assert torque == [0, 0, 0, 0]
+    assert not (tmp_path / "study").exists() or not any((tmp_path / "study").iterdir())

@@ -1,4 +1,5 @@
-"""Bus Watchdog and current mode on the in-process emulator, through the unmodified SDK."""
+"""Bus Watchdog and current mode on the emulator (`cdpr hw emulate` in its own process, so
+that timing does not depend on this process' GIL), through the unmodified SDK."""
 
 from __future__ import annotations
 
@@ -9,25 +10,34 @@ import pytest
 
 from cdprkit.hardware import Bus
 from cdprkit.hardware.calibration import calibrate
-from cdprkit.hardware.emulator import Emulator
 from cdprkit.hardware.errors import DataRangeError
 from cdprkit.hardware.runner import HardwareOptions, run_hardware
 from cdprkit.kinematics import ik, motor_angles_from_lengths
 from cdprkit.model import load_robot
-from hw_helpers import deadline  # noqa: F401
+from hw_helpers import EmulatorProcess, deadline  # noqa: F401
 
 RB = load_robot("rehab1r2t")
 IDS = [1, 2, 3, 4]
 BAUD = 1_000_000
 
 
+@pytest.fixture
+def emu():
+    e = EmulatorProcess()
+    yield e
+    assert e.stop() == 0
+
+
+def _reg(bus: Bus, name: str) -> list[int]:
+    return [bus.read_raw(i, name, check=False) for i in IDS]
+
+
 def _positions(bus: Bus) -> np.ndarray:
     return np.array([bus.read_raw(i, "present_position") for i in IDS])
 
 
-def test_a_stalled_host_makes_the_motors_stop():
-    with Emulator("rehab1r2t", baud=BAUD) as emu, Bus(emu.port, baud=BAUD,
-                                                       latency_ms=60) as bus:
+def test_a_stalled_host_makes_the_motors_stop(emu):
+    with Bus(emu.port, baud=BAUD, latency_ms=60) as bus:
         for i in IDS:
             bus.attach(i)
             bus.set_mode(i, "extended_position")
@@ -42,14 +52,13 @@ def test_a_stalled_host_makes_the_motors_stop():
             bus.torque(i, True)
         bus.sync_write_raw("goal_position", dict(zip(IDS, map(int, goal), strict=True)))
         time.sleep(0.6)  # the host stalls: no instruction packet for 0.6 s
-        assert emu.watchdog_tripped() == {1: True, 2: True, 3: True, 4: True}
         assert bus.watchdog_tripped(IDS) == IDS
         assert [bus.read_raw(i, "bus_watchdog") for i in IDS] == [-1] * 4
         a = _positions(bus)
         time.sleep(0.5)
         b = _positions(bus)
         assert np.max(np.abs(b - a)) <= 3  # stopped (the servos hold, torque on)
-        assert emu.torque_on() == {1: True, 2: True, 3: True, 4: True}
+        assert _reg(bus, "torque_enable") == [1] * 4
         moved = np.abs(a - start)
         assert np.all(moved < 0.5 * np.abs(goal - start))  # well short of the goal
         # the goal registers are read-only until the watchdog is cleared (range error)
@@ -62,16 +71,15 @@ def test_a_stalled_host_makes_the_motors_stop():
         while np.max(np.abs(_positions(bus) - goal)) > 3:  # now the move completes
             assert time.monotonic() < t_end
             time.sleep(0.1)
-        assert emu.watchdog_tripped() == {1: False, 2: False, 3: False, 4: False}
+        assert bus.watchdog_tripped(IDS) == []
 
 
-def test_current_mode_drives_the_plant_and_limits_are_checked(tmp_path):
+def test_current_mode_drives_the_plant_and_limits_are_checked(emu, tmp_path):
     sc = {"robot": "rehab1r2t", "duration": 2.0, "plant": {"model": "rigid_winch"},
           "controller": {"type": "joint_pid", "output": "torque"},
           "trajectory": {"type": "infinity", "axis": "x", "width": 0.06, "height": 0.03,
                          "period": 2.0}}
-    with Emulator("rehab1r2t", baud=BAUD) as emu, Bus(emu.port, baud=BAUD,
-                                                       latency_ms=60) as bus:
+    with Bus(emu.port, baud=BAUD, latency_ms=60) as bus:
         for i in IDS:
             bus.attach(i)
             bus.set_mode(i, "extended_position")
@@ -89,7 +97,7 @@ def test_current_mode_drives_the_plant_and_limits_are_checked(tmp_path):
         # a clean exit disarms the watchdog; the torque is off
         assert [bus.read_raw(i, "bus_watchdog") for i in IDS] == [0] * 4
         assert [bus.read_raw(i, "operating_mode") for i in IDS] == [0] * 4
-        assert emu.torque_on() == {1: False, 2: False, 3: False, 4: False}
+        assert _reg(bus, "torque_enable") == [0] * 4
         # a Current Limit below the commanded currents: refused before anything is sent
         for i in IDS:
             bus.write_raw(i, "current_limit", 10)  # 33.6 mA
@@ -104,4 +112,4 @@ def test_current_mode_drives_the_plant_and_limits_are_checked(tmp_path):
         assert term["reason"] == "limit" and "exceeds its Current Limit" in term["message"]
         assert "nothing sent" in term["message"]
         assert [bus.read_raw(i, "goal_current") for i in IDS] == [0] * 4
-        assert emu.torque_on() == {1: False, 2: False, 3: False, 4: False}
+        assert _reg(bus, "torque_enable") == [0] * 4

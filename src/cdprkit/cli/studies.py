@@ -86,7 +86,16 @@ def study(
         raise InputError(f"--{flag} needs --port (it sets how the study talks to servos)")
     if port is not None:
         options["port"] = port
-    res, paths = _run(name, quick, out, json_out, options)
+    from ..hardware.errors import RunStoppedError
+    from ._common import Interrupted, print_error
+
+    try:
+        res, paths = _run(name, quick, out, json_out, options)
+    except RunStoppedError as e:  # a case on the servos stopped early: no answer
+        if e.reason == "interrupted":
+            raise Interrupted(str(e)) from None
+        print_error(str(e))
+        raise typer.Exit(1) from None
     if json_out:
         print_json(_summary(res, paths))
     else:

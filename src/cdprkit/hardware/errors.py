@@ -73,6 +73,15 @@ class LimitError(HardwareError):
     """A command outside the robot's limits was refused before it was sent."""
 
 
+class RunStoppedError(HardwareError):
+    """A hardware run that a caller needed complete stopped early (a limit, a fault, the
+    watchdog, an interrupt); ``reason`` is the run's termination reason. The torque is off."""
+
+    def __init__(self, message: str, reason: str) -> None:
+        super().__init__(message)
+        self.reason = reason
+
+
 class WatchdogError(HardwareError):
     """A servo's Bus Watchdog tripped (the host sent nothing for longer than its period);
     the servo has stopped and ignores goals until the watchdog is cleared."""

@@ -370,8 +370,15 @@ def run_hardware(scenario: Any, bus: Bus, calibration: Calibration,
         ctrl.step(0.0, dt, meas.copy(), p.refs[0].copy(), p.params.copy(), state.copy(),
                   p.rob_c, ws, out)
         DK.twist_from_pose_rate(rb.motion.code, p.refs[0, :n].copy(), qd, nuref)
+        chunk = max(1, int(opt.chunk_seconds / dt))
+        if saver is not None:  # the writer thread's imports and first-write setup (~1 s,
+            import pyarrow  # holding the GIL) before the loop starts, not in a period
+            import pyarrow.parquet
+
+            pyarrow.parquet.write_table(pyarrow.table({"t": np.zeros(2)}),
+                                        pyarrow.BufferOutputStream())
         # hold the present position (current mode: no current until the first command),
-        # arm the watchdog, then torque on
+        # arm the watchdog, then torque on; from here on the bus is never silent for long
         if torque_cmd:
             bus.sync_write_raw("goal_current", {i: 0 for i in ids})
         else:
@@ -383,12 +390,8 @@ def run_hardware(scenario: Any, bus: Bus, calibration: Calibration,
                     wd_units[i] = bus.set_watchdog(i, wd_period)
         for i in ids:
             bus.torque(i, True)
-        chunk = max(1, int(opt.chunk_seconds / dt))
-        if saver is not None:  # the writer thread's imports, before the loop starts
-            import pyarrow
-            import pyarrow.parquet  # noqa: F401
         # ---------------------------------------------------------------- loop
-        t0 = time.perf_counter()
+        t0 = last_io = time.perf_counter()
         q_prev = q.copy()
         for k in range(p.K):
             due = t0 + k * dt
@@ -397,12 +400,12 @@ def run_hardware(scenario: Any, bus: Bus, calibration: Calibration,
                 time.sleep(due - now)
                 now = time.perf_counter()
             timing.lateness.append(now - due)
-            if wd_units and now - due > wd_period:  # stalled past the watchdog period
+            if wd_units and now - last_io > 0.9 * wd_period:  # silent near the period
                 wd_tripped = bus.watchdog_tripped(ids)
                 if wd_tripped:
                     raise WatchdogError(
                         f"the Bus Watchdog of motor(s) {wd_tripped} tripped at t = "
-                        f"{k * dt:.4g} s: this host sent nothing for {now - due:.3g} s "
+                        f"{k * dt:.4g} s: this host sent nothing for {now - last_io:.3g} s "
                         f"(watchdog {wd_period:g} s); the motors have stopped")
             if now - due > dt:  # more than a period behind: re-anchor, no catch-up burst
                 t0 += now - due
@@ -431,6 +434,7 @@ def run_hardware(scenario: Any, bus: Bus, calibration: Calibration,
                 target = cmd if kind == CommandKind.MOTOR_ANGLE else \
                     rb.gear_ratio * (cmd - rb.home_lengths) / rb.drum_radius
                 _send_position(bus, rb, calibration, ids, target, cmd, k * dt, lmin, lmax)
+            last_io = time.perf_counter()
             # record (the simulator's columns)
             row = np.full(len(cols), np.nan)
             row[0] = k * dt

@@ -251,6 +251,7 @@ def _hardware_runs(cases: tuple[int, ...], quick: bool, port: str, baud: int,
     from ..errors import HardwareError
     from ..hardware import Bus
     from ..hardware.calibration import calibrate, load_calibration
+    from ..hardware.errors import RunStoppedError
     from ..hardware.runner import HardwareOptions, move_to_pose, run_hardware
     from ..model import load_robot
     from ..trajectory import build_trajectory
@@ -280,9 +281,9 @@ def _hardware_runs(cases: tuple[int, ...], quick: bool, port: str, baud: int,
                 r = run_hardware(sc, bus, cal, opt, robot=rb)
                 term = r.termination
                 if not term["completed"]:
-                    raise HardwareError(f"study case {c} on {port} stopped at t = "
-                                        f"{term['time']:.4g} s ({term['reason']}): "
-                                        f"{term['message']}")
+                    raise RunStoppedError(f"study case {c} on {port} stopped at t = "
+                                          f"{term['time']:.4g} s ({term['reason']}): "
+                                          f"{term['message']}", term["reason"])
                 used = [f"{a}{s}" for a in AXES for s in ("", "_ref")]
                 if not all(np.all(np.isfinite(r[k])) for k in used):
                     raise HardwareError(f"study case {c} on {port}: non-finite poses")
