@@ -113,3 +113,28 @@ def test_current_mode_drives_the_plant_and_limits_are_checked(emu, tmp_path):
         assert "nothing sent" in term["message"]
         assert [bus.read_raw(i, "goal_current") for i in IDS] == [0] * 4
         assert _reg(bus, "torque_enable") == [0] * 4
+
+
+def test_current_based_position_caps_the_servo_current(emu):
+    from cdprkit.hardware.runner import move_to_pose
+
+    sc = {"robot": "rehab1r2t", "duration": 2.0, "plant": {"model": "rigid_winch"},
+          "controller": {"type": "joint_pid", "output": "servo"},
+          "trajectory": {"type": "infinity", "axis": "x", "width": 0.06, "height": 0.03,
+                         "period": 2.0}}
+    err, goal = {}, {}
+    with Bus(emu.port, baud=BAUD, latency_ms=60) as bus:
+        for i in IDS:
+            bus.attach(i)
+            bus.set_mode(i, "extended_position")
+        cal = calibrate(RB, IDS, _positions(bus))
+        for cap in (None, 0.02):  # A: the Current Limit (6.5 A), then 20 mA
+            move_to_pose(bus, RB, cal, RB.home_pose)
+            run = run_hardware(sc, bus, cal, HardwareOptions(
+                rate=50, mode="current_based_position", goal_current=cap, pid=(240, 100, 600)))
+            assert run.termination["reason"] == "completed", run.termination
+            assert run.metadata["hardware"]["mode"] == "current_based_position"
+            err[cap] = float(np.max(np.abs(run["x"] - run["x_ref"])))
+            goal[cap] = _reg(bus, "goal_current")
+    assert goal[None] == [1941] * 4 and goal[0.02] == [6] * 4  # 3.36 mA units
+    assert err[None] < 0.01 and err[0.02] > 2 * err[None]  # the capped servos lag behind
