@@ -248,12 +248,6 @@ class Emulator:
             self._check_watchdog(self.now())
             return {i: s.mem.get("bus_watchdog") == -1 for i, s in self.servos.items()}
 
-    def motor_angles(self) -> np.ndarray:
-        """The simulated drums' motor angles now (rad, zero at home), in cable order."""
-        with self._lock:
-            self._advance(self.now())
-            return self.plant.motor_angles
-
     # ------------------------------------------------------------------ plant coupling
     def _apply_gains(self) -> None:
         from ...control.joint_pid import dynamixel_gains_to_si
