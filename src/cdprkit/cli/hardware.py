@@ -127,9 +127,9 @@ def home(robot: Annotated[str, typer.Argument(help="Robot name or YAML file.")],
     Without a calibration file (or with --recalibrate) the platform must be held at the
     known pose: the encoders are read and the drum zeros written to the calibration file.
     With one, the measured lengths are compared with the IK at the pose (exit 1 when they
-    disagree by more than --tol); --move first drives the motors there.
+    disagree by more than --tol); --move first drives the motors there (clearing a tripped
+    Bus Watchdog).
     """
-    import time
 
     import numpy as np
 
@@ -168,20 +168,13 @@ def home(robot: Annotated[str, typer.Argument(help="Robot name or YAML file.")],
                 raise InputError(f"--ids {want} differ from the calibration's {cal.ids}")
             want = cal.ids
             if move:
-                from ..kinematics import ik, motor_angles_from_lengths
+                from ..hardware.errors import LimitError
+                from ..hardware.runner import move_to_pose
 
-                qq = rb.home_pose if q is None else q
-                goal = cal.ticks(motor_angles_from_lengths(rb, ik(rb, qq).lengths))
-                bus.sync_write_raw("goal_position", {i: int(g) for i, g in zip(want, goal,
-                                                                                 strict=True)})
-                for i in want:
-                    bus.torque(i, True)
-                t_end = time.monotonic() + 10.0
-                while time.monotonic() < t_end:
-                    now = [bus.read_raw(i, "present_position") for i in want]
-                    if max(abs(a - b) for a, b in zip(now, goal, strict=True)) <= 2:
-                        break
-                    time.sleep(0.05)
+                try:
+                    move_to_pose(bus, rb, cal, rb.home_pose if q is None else q)
+                except LimitError:
+                    pass  # not there in time: the check below reports how far off
                 action = "moved and checked"
             ticks = [bus.read_raw(i, "present_position") for i in want]
     finally:
@@ -215,6 +208,17 @@ def run(scenario: Annotated[Path, typer.Argument(help="Scenario YAML (as for sim
             "--pid", help="Servo position P,I,D gains in register units (e.g. 240,100,600)."
         )] = None,
         retries: Annotated[int, typer.Option("--retries", help="Retries per transfer.")] = 2,
+        mode: Annotated[str | None, typer.Option(
+            "--mode", help="Servo operating mode: extended_position, position, "
+            "current_based_position (position commands) or current (torque and tension "
+            "commands); default by the controller's commands.")] = None,
+        goal_current: Annotated[float | None, typer.Option(
+            "--goal-current", help="Goal Current (A) capping current_based_position mode "
+            "(default: the Current Limit).")] = None,
+        watchdog: Annotated[float | None, typer.Option(
+            "--watchdog", help="Bus Watchdog period (s, 20 ms units; 0 off; default 5 "
+            "periods, at least 0.5 s): the servos stop when this host sends nothing for "
+            "that long.")] = None,
         latency: LatOpt = 16.0, json_out: JsonOpt = False) -> None:
     """Drive the robot through a scenario with the scenario's controller, on real servos."""
     from ..hardware.calibration import calibration_path, load_calibration
@@ -235,7 +239,8 @@ def run(scenario: Annotated[Path, typer.Argument(help="Scenario YAML (as for sim
         if len(gains) != 3:
             raise InputError(f"--pid: expected three integers P,I,D, got {pid!r}")
     opt = HardwareOptions(rate=rate, profile_velocity=profile_velocity,
-                          profile_acceleration=profile_acceleration, pid=gains)
+                          profile_acceleration=profile_acceleration, pid=gains, mode=mode,
+                          goal_current=goal_current, watchdog=watchdog)
     out_dir = out if out is not None else Path("out") / "runs" / f"{sc.name}-hw"
     bus = _bus(port, baud, protocol, retries, latency)
     try:
