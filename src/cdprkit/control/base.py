@@ -32,6 +32,9 @@ Layouts (``n`` DOF, ``m`` cables), all SI:
 
 from __future__ import annotations
 
+import copy
+import math
+import numbers
 from collections.abc import Callable
 from typing import Any, ClassVar
 
@@ -188,14 +191,22 @@ def expand_gain(value: float | list[float], size: int, name: str, *,
     ConfigError
         Naming the key: wrong number of values, a non-finite value, or a negative gain.
     """
+    if allow_negative is None:
+        allow_negative = name.endswith(("_min", "_max"))
+    if isinstance(value, numbers.Real) and not isinstance(value, bool | np.bool_):
+        v = float(value)  # one number: the same checks without the array round trip
+        if not math.isfinite(v):
+            raise ConfigError(f"controller gain {name!r}: values must be finite")
+        if not allow_negative and v < 0:
+            raise ConfigError(f"controller gain {name!r}: values must be >= 0 (a negative "
+                              f"gain is positive feedback), got {[v]}")
+        return np.full(size, v)
     a = np.atleast_1d(np.asarray(value, dtype=float))
     if a.ndim != 1 or a.shape[0] not in (1, size):
         raise ConfigError(f"controller gain {name!r}: expected one number or a list of {size} "
                           f"values, got shape {list(np.shape(value))}")
     if not np.all(np.isfinite(a)):
         raise ConfigError(f"controller gain {name!r}: values must be finite")
-    if allow_negative is None:
-        allow_negative = name.endswith(("_min", "_max"))
     if not allow_negative and np.any(a < 0):
         raise ConfigError(f"controller gain {name!r}: values must be >= 0 (a negative gain "
                           f"is positive feedback), got {a.tolist()}")
@@ -262,6 +273,12 @@ class Controller:
     #: measurement fields (:data:`~cdprkit.layouts.MEAS_FIELDS`) the step reads: a scenario
     #: whose sensors (and estimator) do not provide them is refused before the run
     needs: ClassVar[tuple[str, ...]] = ("pose", "pose_rate")
+    #: config fields that :meth:`build_params` only checks with :func:`expand_gain` (one
+    #: number or one per DOF / cable, finite, >= 0) and copies into the entries
+    #: ``<field>_<dof or cable>`` (or ``<field>``) of ``params``, and that :meth:`for_plant`
+    #: leaves alone: :meth:`with_gains` sets them in a copy of the parameter vector instead
+    #: of a rebuild; entries computed from them are recomputed by :meth:`derive_params`
+    plain_gains: ClassVar[tuple[str, ...]] = ()
 
     def __init__(self, config: ControllerConfig | dict[str, Any], robot: Robot) -> None:
         if isinstance(config, dict):
@@ -301,6 +318,55 @@ class Controller:
         """
         return np.zeros(max(self.n_state, 1))
 
+    def derive_params(self, params: np.ndarray) -> None:
+        """Recompute, in place, the entries of ``params`` that :meth:`build_params` derives
+        from the :attr:`plain_gains` (default: none)."""
+
+    # --- cheap variants ----------------------------------------------------------------------
+    def with_gains(self, changes: dict[str, Any]) -> Controller | None:
+        """This controller with the :attr:`plain_gains` ``changes`` (``{field: number or one
+        per DOF / cable}``) set, or None when a field is not a plain gain (or a value not a
+        plain number): then build the changed config instead.
+
+        Only the parameter vector is copied, the changed values are checked by the same
+        :func:`expand_gain` as :meth:`build_params` and written into their entries, and the
+        derived entries recomputed (:meth:`derive_params`); the unchanged parts are neither
+        validated nor rebuilt again. The result equals ``build_controller(config with the
+        changes)`` (the tests check it for every controller declaring plain gains).
+
+        Raises
+        ------
+        ConfigError
+            A changed value of the wrong size, non-finite or negative, naming the field.
+        """
+        if not all(f in self.plain_gains and _plain_number(v) for f, v in changes.items()):
+            return None
+        params = self.params.copy()
+        update: dict[str, Any] = {}
+        for f, v in changes.items():
+            idx = self._gain_entries(f)
+            if idx.size == 0:
+                return None
+            params[idx] = expand_gain(v, len(idx), f)
+            update[f] = ([float(x) for x in v] if isinstance(v, list | tuple | np.ndarray)
+                         else float(v))
+        new = copy.copy(self)
+        new.config = self.config.model_copy(update=update)
+        new.params = params
+        new.derive_params(params)
+        return new
+
+    def _gain_entries(self, field: str) -> np.ndarray:
+        """Indices into ``params`` of the entries of the plain gain ``field``."""
+        cache = self.__dict__.setdefault("_entries", {})
+        if field not in cache:
+            axes = set(self.robot.dof_names) | set(self.robot.cable_names)
+            cache[field] = np.array([i for i, nm in enumerate(self.param_names)
+                                     if nm == field or (nm.startswith(f"{field}_")
+                                                        and nm[len(field) + 1:] in axes)],
+                                    dtype=np.int64)
+        return cache[field]
+
     # --- derived -----------------------------------------------------------------------------
     @property
     def n_aux(self) -> int:
@@ -313,6 +379,16 @@ class Controller:
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.config!r})"
+
+
+def _plain_number(v: Any) -> bool:
+    """A real number or a flat sequence of them (booleans are not gains)."""
+    if isinstance(v, list | tuple | np.ndarray):
+        return all(_plain_number(x) and not isinstance(x, list | tuple | np.ndarray)
+                   for x in v)
+    if type(v) is float or type(v) is int:  # the common case, without the ABC check
+        return True
+    return isinstance(v, numbers.Real) and not isinstance(v, bool | np.bool_)
 
 
 _REGISTRY: dict[str, type[Controller]] = {}

@@ -62,6 +62,7 @@ class CartesianPD(Controller):
     config_cls = CartesianPDConfig
     kind = CommandKind.TENSION
     step = staticmethod(cartesian_pd_step)
+    plain_gains = ("kp", "kd")
 
     def build_params(self) -> np.ndarray:
         n, m = self.robot.n_dof, self.robot.n_cables

@@ -114,6 +114,20 @@ def cartesian_pid_step(t, dt, meas, ref, params, state, rob, ws, out):
     out[m + 2] = imax
 
 
+def tracking_times(kp: np.ndarray, ki: np.ndarray, kd: np.ndarray) -> np.ndarray:
+    """Back-calculation tracking times (n,) (s) from the gains (n,): ``sqrt(Ti Td)`` with
+    ``Ti = kp / ki`` and ``Td = kd / kp`` (``Ti`` alone without derivative action, 1 s when
+    undefined), the usual choice between the two (Astrom & Hagglund, *Advanced PID
+    Control*, 2006, sec. 3.5)."""
+    tt = []
+    for p, i, d in zip(kp.tolist(), ki.tolist(), kd.tolist(), strict=True):
+        ti = p / i if i > 0 else 1.0
+        td = d / p if p > 0 else 0.0
+        t = math.sqrt(ti * td) if td > 0 else ti
+        tt.append(t if t > 0 and math.isfinite(t) else 1.0)
+    return np.array(tt, dtype=np.float64)
+
+
 def limit_vector(value: float | list[float] | None, size: int, name: str) -> np.ndarray:
     """A limit (``None`` = unlimited -> +inf) as (size,), refusing values <= 0."""
     from ..errors import ConfigError
@@ -133,6 +147,14 @@ class CartesianPID(Controller):
     config_cls = CartesianPIDConfig
     kind = CommandKind.TENSION
     step = staticmethod(cartesian_pid_step)
+    plain_gains = ("kp", "ki", "kd")
+
+    def derive_params(self, params: np.ndarray) -> None:
+        """The back-calculation tracking times from the gains (when not configured)."""
+        if self.config.tracking_time is None:
+            n = self.robot.n_dof
+            params[5 * n:6 * n] = tracking_times(params[:n], params[n:2 * n],
+                                                 params[2 * n:3 * n])
 
     def build_params(self) -> np.ndarray:
         n, m = self.robot.n_dof, self.robot.n_cables
@@ -140,16 +162,8 @@ class CartesianPID(Controller):
         kp = nonneg_gain(cfg.kp, n, "kp")
         ki = nonneg_gain(cfg.ki, n, "ki")
         kd = nonneg_gain(cfg.kd, n, "kd")
-        if cfg.tracking_time is not None:
-            tt = np.full(n, float(cfg.tracking_time))
-        else:
-            tt = np.empty(n)
-            for j in range(n):
-                ti = kp[j] / ki[j] if ki[j] > 0 else 1.0
-                td = kd[j] / kp[j] if kp[j] > 0 else 0.0
-                tt[j] = math.sqrt(ti * td) if td > 0 else ti
-                if not (tt[j] > 0 and math.isfinite(tt[j])):
-                    tt[j] = 1.0
+        tt = (np.full(n, float(cfg.tracking_time)) if cfg.tracking_time is not None
+              else tracking_times(kp, ki, kd))
         self.n_state = n
         self.workspace_size = 2 * n + accel_ws_size(n, m)
         self.aux_names = ("icf_status", "error_norm", "integral_max")

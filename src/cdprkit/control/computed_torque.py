@@ -176,6 +176,7 @@ class ComputedTorque(Controller):
     config_cls = ComputedTorqueConfig
     kind = CommandKind.TENSION
     step = staticmethod(computed_torque_step)
+    plain_gains = ("kp", "kd")
 
     def build_params(self) -> np.ndarray:
         n, m = self.robot.n_dof, self.robot.n_cables

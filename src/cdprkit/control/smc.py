@@ -164,6 +164,7 @@ class SlidingMode(Controller):
     config_cls = SMCConfig
     kind = CommandKind.TENSION
     step = staticmethod(smc_step)
+    plain_gains = ("c1", "k", "q", "phi")
 
     def build_params(self) -> np.ndarray:
         from ..errors import ConfigError

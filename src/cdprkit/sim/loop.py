@@ -14,6 +14,7 @@ with reason ``interrupted``).
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import functools
 import math
@@ -106,9 +107,12 @@ class Prepared:
         Returns
         -------
         Prepared
-            Equal to ``prepare(scenario with those fields changed)``; the controller's config
-            is validated again (a bad value raises :class:`~cdprkit.errors.ConfigError` naming
-            it), so derived parameters (tracking times, flags) stay consistent.
+            Equal to ``prepare(scenario with those fields changed)`` (a bad value raises
+            :class:`~cdprkit.errors.ConfigError` naming it). When every changed controller
+            field is one of its ``plain_gains``, only the parameter vector is copied and the
+            changed values checked (:meth:`cdprkit.control.base.Controller.with_gains`);
+            otherwise the changed config is validated and the controller built again, so
+            derived parameters (tracking times, flags) stay consistent.
         """
         updates = dict(values or {})
         updates.update({f"controller.{k}": v for k, v in controller_fields.items()})
@@ -126,11 +130,17 @@ class Prepared:
         ctrl, est = self.controller, self.estimator
         if groups["controller"]:
             cfg = _updated(ctrl, groups["controller"], self.robot, "controller",
-                           self.param_paths())
-            ctrl = build_controller(cfg, self.robot)
-            hook = getattr(ctrl, "for_plant", None)
-            if callable(hook):
-                hook(sc.plant.model)
+                           self.param_paths)
+            old = ctrl.config.model_dump()
+            fast = getattr(ctrl, "with_gains", None)
+            fast = fast({k: v for k, v in cfg.items() if v != old.get(k)}) if fast else None
+            if fast is not None:
+                ctrl = fast
+            else:
+                ctrl = build_controller(cfg, self.robot)
+                hook = getattr(ctrl, "for_plant", None)
+                if callable(hook):
+                    hook(sc.plant.model)
             if (ctrl.params.shape != self.params.shape or ctrl.n_state != self.controller.n_state
                     or tuple(ctrl.aux_names) != tuple(self.controller.aux_names)
                     or int(ctrl.kind) != int(self.controller.kind)):
@@ -141,7 +151,7 @@ class Prepared:
         eparams, estate0 = self.eparams, self.estate0
         if groups["estimator"]:
             ecfg = _updated(est, groups["estimator"], self.robot, "estimator",
-                            self.param_paths())
+                            self.param_paths)
             est = build_estimator(ecfg, self.robot)
             eparams = np.ascontiguousarray(est.params, dtype=np.float64)
             sc = sc.model_copy(update={"estimator": ecfg})
@@ -155,10 +165,11 @@ class Prepared:
                 np.zeros(max(int(est.workspace_size), 1)), seen)
             meas0 = seen
         cstate0 = np.ascontiguousarray(ctrl.initial_state(meas0, self.refs[0]), dtype=float)
-        return dataclasses.replace(self, scenario=sc, controller=ctrl, cstate0=cstate0,
-                                   params=np.ascontiguousarray(ctrl.params, dtype=np.float64),
-                                   estimator=est, eparams=eparams, estate0=estate0,
-                                   meas0=meas0)
+        new = copy.copy(self)  # dataclasses.replace without re-running __init__
+        new.scenario, new.controller, new.cstate0 = sc, ctrl, cstate0
+        new.params = np.ascontiguousarray(ctrl.params, dtype=np.float64)
+        new.estimator, new.eparams, new.estate0, new.meas0 = est, eparams, estate0, meas0
+        return new
 
     @property
     def n_out(self) -> int:
@@ -194,8 +205,9 @@ def _config_paths(section: str, obj: Any, robot: Robot) -> list[str]:
 
 
 def _updated(obj: Any, changes: dict[str, Any], robot: Robot, section: str,
-             valid: list[str]) -> dict[str, Any]:
-    """``obj.config`` as a dict with ``changes`` applied (a per-axis name sets one entry)."""
+             valid: Callable[[], list[str]]) -> dict[str, Any]:
+    """``obj.config`` as a dict with ``changes`` applied (a per-axis name sets one entry;
+    ``valid()`` lists the names for an error)."""
     data = obj.config.model_dump()
     fields = set(data)
     for key, value in changes.items():
@@ -218,7 +230,7 @@ def _updated(obj: Any, changes: dict[str, Any], robot: Robot, section: str,
                 break
         else:
             raise ConfigError(f"unknown parameter {section}.{key!r}; parameters: "
-                              f"{', '.join(valid)}")
+                              f"{', '.join(valid())}")
     return data
 
 
