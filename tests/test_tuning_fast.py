@@ -79,3 +79,49 @@ def test_fast_path_refuses_what_the_config_refuses():
     ref = build_controller({**CONTROLLERS[0], "ki": 90.0}, p.robot)
     np.testing.assert_array_equal(c.params, ref.params)
     assert c.param("tracking_time_x") != p.controller.param("tracking_time_x")
+
+
+def test_batch_metrics_one_pass_equals_the_metric_functions():
+    from cdprkit.analysis.metrics import tracking_metrics
+    from cdprkit.sim import Run, simulate_batch
+    from cdprkit.tuning.metrics import Layout, batch_metrics
+
+    sc = {**BASE, "duration": 0.3, "controller": CONTROLLERS[0],
+          "disturbance": {"wrench": [0.0, 0.0], "start": 0.05}}
+    p = prepare(sc)
+    pushed = prepare({**sc, "disturbance": {"wrench": [3e4, 0.0], "start": 0.05}})
+    runs = simulate_batch([p.with_params(kp=k) for k in (150.0, 900.0)] + [pushed],
+                          record_every=3)
+    assert not runs[2].termination["completed"]  # a shorter run in the same batch
+    assert runs[2].data.shape[0] < runs[0].data.shape[0]
+    bad = runs[0].data.copy()
+    bad[5, runs[0].columns.index("tension_c2")] = np.nan
+    runs += [Run(runs[0].columns, bad, runs[0].metadata),
+             Run(runs[0].columns, runs[0].data[:1].copy(), runs[0].metadata)]
+    env = batch_metrics(runs, Layout(p.columns, p.robot))
+    dof, cables = p.robot.dof_names, p.robot.cable_names
+    names = {"ise": "ISE", "iae": "IAE", "itae": "ITAE", "mse": "MSE", "rmse": "RMSE",
+             "max_error": "max_abs"}
+    for j, r in enumerate(runs[:3]):
+        ref = np.stack([r[f"{d}_ref"] for d in dof], axis=1)
+        act = np.stack([r[d] for d in dof], axis=1)
+        m = tracking_metrics(r.t, ref, act, dof)
+        for ours, theirs in names.items():
+            assert env[ours][j] == pytest.approx(m["position"][theirs], rel=1e-12), ours
+            for d in dof:
+                assert env[f"{ours}.{d}"][j] == pytest.approx(m[theirs][d], rel=1e-12)
+        for d in dof:
+            assert env[f"final_error.{d}"][j] == pytest.approx(abs(m["final"][d]), rel=1e-12)
+        cmd = np.stack([r[f"cmd_{c}"] for c in cables], axis=1)
+        assert env["effort"][j] == pytest.approx(np.trapezoid((cmd**2).sum(axis=1), r.t),
+                                                 rel=1e-12)
+        for i, c in enumerate(cables):
+            assert env[f"effort.{c}"][j] == pytest.approx(np.trapezoid(cmd[:, i]**2, r.t),
+                                                          rel=1e-12)
+            assert env[f"min_tension.{c}"][j] == r[f"tension_{c}"].min()
+            assert env[f"max_tension.{c}"][j] == r[f"tension_{c}"].max()
+        assert env["completed"][j] == float(r.termination["completed"])
+    assert env["rmse"][1] < env["rmse"][0]  # the stiffer gain tracks better
+    for j in (3, 4):  # a non-finite value, a single row: no numbers, never a silent zero
+        assert np.isnan(env["rmse"][j]) and np.isnan(env["effort"][j])
+        assert np.isnan(env["min_tension.c1"][j]) and np.isnan(env["itae.x"][j])

@@ -2,10 +2,10 @@
 
 The tracking metrics are those of :func:`cdprkit.analysis.metrics.tracking_metrics`
 (trapezoid rule on the recorded samples, ``e = actual - reference``): per DOF, and overall on
-the Euclidean error over the position axes (m). They are computed here in one compiled pass
-over each run's rows (:func:`cdprkit.tuning._kernels.run_sums`)
-instead of one NumPy call per metric, so that reducing a generation of runs costs a small
-fraction of simulating it; the test suite checks them against
+the Euclidean error over the position axes (m). They are computed in one compiled pass over
+the batch's rows (:func:`cdprkit.tuning._kernels.batch_sums`, every run and metric in one
+call) instead of one NumPy call per metric, so that reducing a generation of runs costs a
+small fraction of simulating it; the test suite checks them against
 :func:`~cdprkit.analysis.metrics.tracking_metrics`.
 """
 
@@ -15,9 +15,10 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
+from numba import typed
 
-from ._kernels import run_sums
-from .expressions import AXIS_METRICS, EVENT_METRICS
+from ._kernels import CABLE, TRACK, batch_sums, table_width
+from .expressions import EVENT_METRICS
 
 
 class Layout:
@@ -59,7 +60,7 @@ def batch_metrics(runs: Sequence[Any], layout: Layout) -> dict[str, np.ndarray]:
     |e(t_K)|``, ``effort = int cmd^2 dt``.
     """
     N = len(runs)
-    n, npos, m = len(layout.dof), layout.n_pos, len(layout.cables)
+    n, m = len(layout.dof), len(layout.cables)
     env: dict[str, np.ndarray] = {}
     for name in EVENT_METRICS:
         env[name] = np.zeros(N)
@@ -71,27 +72,17 @@ def batch_metrics(runs: Sequence[Any], layout: Layout) -> dict[str, np.ndarray]:
         env["above_t_max_steps"][j] = ev.get("above_t_max_steps", 0)
         env["completed"][j] = 1.0 if term.get("completed", False) else 0.0
         env["t_end"][j] = term.get("time", 0.0)
-    S = np.full((N, 5 * n + 5 + 3 * m), np.nan)
-    for j, r in enumerate(runs):
-        if r.data.shape[0] >= 2 and not run_sums(r.data, layout.act, layout.ref, layout.cmd,
-                                                 layout.ten, npos, S[j]):
-            S[j] = np.nan
-    span = np.array([r.data[-1, 0] - r.data[0, 0] if r.data.shape[0] >= 2 else np.nan
-                     for r in runs])
-    blocks = {"ise": S[:, 0:n], "iae": S[:, n:2 * n], "itae": S[:, 2 * n:3 * n],
-              "max_error": S[:, 3 * n:4 * n], "final_error": S[:, 4 * n:5 * n]}
-    blocks["mse"] = blocks["ise"] / span[:, None]
-    blocks["rmse"] = np.sqrt(blocks["mse"])
-    o = S[:, 5 * n:5 * n + 5]
-    overall = {"ise": o[:, 0], "iae": o[:, 1], "itae": o[:, 2], "max_error": o[:, 3],
-               "final_error": o[:, 4], "mse": o[:, 0] / span,
-               "rmse": np.sqrt(o[:, 0] / span)}
-    for name in AXIS_METRICS:
-        env[name] = overall[name]
+    S = np.empty((N, table_width(n, m)))
+    if N:
+        batch_sums(typed.List([np.ascontiguousarray(r.data, dtype=np.float64) for r in runs]),
+                   layout.act, layout.ref, layout.cmd, layout.ten, layout.n_pos, S)
+    b = n + 1
+    for q, name in enumerate(TRACK):
+        env[name] = S[:, q * b + n]
         for a in range(n):
-            env[f"{name}.{layout.dof[a]}"] = blocks[name][:, a]
-    c0 = 5 * n + 5
-    eff, tmin, tmax = S[:, c0:c0 + m], S[:, c0 + m:c0 + 2 * m], S[:, c0 + 2 * m:c0 + 3 * m]
+            env[f"{name}.{layout.dof[a]}"] = S[:, q * b + a]
+    c0 = len(TRACK) * b
+    eff, tmin, tmax = (S[:, c0 + q * m:c0 + (q + 1) * m] for q in range(len(CABLE)))
     env["effort"], env["min_tension"], env["max_tension"] = (
         eff.sum(axis=1), tmin.min(axis=1), tmax.max(axis=1))
     env["t_min"] = np.full(N, layout.t_min.max())
