@@ -31,6 +31,11 @@ def _bar(label: str, total: int, quiet: bool) -> Any:
     return prog
 
 
+def _or(value: Any, default: Any) -> Any:
+    """``value``, or ``default`` when the option was not given."""
+    return default if value is None else value
+
+
 def tune_cmd(
     scenario: Annotated[list[Path] | None, typer.Argument(
         help="Scenario YAML file(s); the objective is summed over them.",
@@ -38,37 +43,61 @@ def tune_cmd(
     param: Annotated[list[str] | None, typer.Option(
         "--param", help="NAME=LO:HI (or NAME=LO:HI:log), NAME a dotted scenario path such "
         "as controller.kp or controller.kp[0]; repeatable.")] = None,
-    algorithm: Annotated[str, typer.Option(
-        "--algorithm", help="pso, ga, de or cmaes.")] = "pso",
-    population: Annotated[int, typer.Option("--population", help="Individuals per "
-                                            "generation.")] = 32,
-    generations: Annotated[int, typer.Option("--generations", help="Generations.")] = 20,
-    objective: Annotated[str, typer.Option(
-        "--objective", help="Expression over metrics to minimise, e.g. 'rmse' or "
-        "'ITAE + 1e-6 * effort' (docs/tuning.md).")] = "rmse",
+    algorithm: Annotated[str | None, typer.Option(
+        "--algorithm", help="pso, ga, de or cmaes [default: pso].")] = None,
+    population: Annotated[int | None, typer.Option(
+        "--population", help="Individuals per generation [default: 32].")] = None,
+    generations: Annotated[int | None, typer.Option(
+        "--generations", help="Generations [default: 20]; with --resume the new total "
+        "(larger than the saved one: continue with more generations).")] = None,
+    objective: Annotated[str | None, typer.Option(
+        "--objective", help="Expression over metrics to minimise, summed over the "
+        "scenarios and trajectories, e.g. 'rmse' or 'ITAE + 1e-6 * effort' "
+        "(docs/tuning.md) [default: rmse].")] = None,
     constraint: Annotated[list[str] | None, typer.Option(
-        "--constraint", help="e.g. 'min_tension >= t_min', no_slack; repeatable.")] = None,
-    seed: Annotated[int, typer.Option("--seed", help="Seed of the optimiser.")] = 0,
-    record_every: Annotated[int, typer.Option(
-        "--record-every", help="Metrics on every k-th control period.")] = 1,
+        "--constraint", help="e.g. 'min_tension >= t_min', no_slack; must hold in every "
+        "scenario and trajectory; repeatable.")] = None,
+    trajectories: Annotated[Path | None, typer.Option(
+        "--trajectories", help="YAML file with a list of trajectory mappings: every "
+        "scenario is evaluated once per trajectory (its own one replaced), each as its own "
+        "batched rollout.", show_default=False)] = None,
+    seed: Annotated[int | None, typer.Option(
+        "--seed", help="Seed of the optimiser [default: 0].")] = None,
+    record_every: Annotated[int | None, typer.Option(
+        "--record-every", help="Metrics on every k-th control period [default: 1].")] = None,
     out: Annotated[Path | None, typer.Option(
         "--out", help="Output directory (new or empty; default out/tune-<scenario>).")] = None,
     resume: Annotated[Path | None, typer.Option(
-        "--resume", help="Continue the run saved in this directory (no SCENARIO then).")
-    ] = None,
+        "--resume", help="Continue the run saved in this directory from its last finished "
+        "generation (no SCENARIO then; only --generations, --scheduler, --cluster, --json "
+        "apply).")] = None,
     scheduler: SchedOpt = None,
     cluster: ClusterOpt = None,
     json_out: JsonOpt = False,
 ) -> None:
-    """Tune scenario parameters (gains) with PSO, GA, DE or CMA-ES over batched rollouts."""
+    """Tune scenario parameters (gains) with PSO, GA, DE or CMA-ES over batched rollouts.
+
+    Each generation is one batched rollout per scenario (and per trajectory); a checkpoint
+    is written after every generation. Ctrl-C keeps every finished generation (exit 130);
+    `cdpr tune --resume DIR` continues, `--resume DIR --generations G` adds generations,
+    with the result of an uninterrupted run of the same seed. Exit 1: no feasible
+    evaluation.
+    """
     from .. import tuning
 
-    if resume is not None and (scenario or param):
-        raise InputError("--resume DIR continues a saved run: give no SCENARIO and no --param")
-    if resume is None and not scenario:
-        raise InputError("give a SCENARIO file (or --resume DIR)")
     if resume is not None:
+        given = {"SCENARIO": scenario, "--param": param, "--algorithm": algorithm,
+                 "--population": population, "--objective": objective,
+                 "--constraint": constraint, "--trajectories": trajectories, "--seed": seed,
+                 "--record-every": record_every, "--out": out}
+        extra = [k for k, v in given.items() if v is not None and v != []]
+        if extra:
+            raise InputError(f"--resume DIR continues a saved run with its own settings: "
+                             f"give no {', '.join(extra)} (only --generations, --scheduler, "
+                             f"--cluster, --json)")
         tuning.load_checkpoint(resume)  # a bad directory fails before connecting
+    elif not scenario:
+        raise InputError("give a SCENARIO file (or --resume DIR)")
     state: dict[str, Any] = {"bar": None}
 
     def progress(done: int, total: int, best: float | None) -> None:
@@ -81,14 +110,19 @@ def tune_cmd(
 
     try:
         if resume is not None:
-            res = tuning.resume(resume, scheduler=scheduler, cluster=cluster,
-                                progress=progress)
+            res = tuning.resume(resume, generations=generations, scheduler=scheduler,
+                                cluster=cluster, progress=progress)
         else:
-            res = tuning.tune([str(s) for s in scenario or []], param or [], objective,
-                              constraints=constraint or [], algorithm=algorithm,
-                              population=population, generations=generations, seed=seed,
-                              record_every=record_every, out=out, scheduler=scheduler,
-                              cluster=cluster, progress=progress)
+            trajs = (tuning.read_trajectories(trajectories) if trajectories is not None
+                     else None)
+            res = tuning.tune([str(s) for s in scenario or []], param or [],
+                              _or(objective, "rmse"), constraints=constraint or [],
+                              algorithm=_or(algorithm, "pso"),
+                              population=_or(population, 32),
+                              generations=_or(generations, 20), seed=_or(seed, 0),
+                              record_every=_or(record_every, 1), trajectories=trajs,
+                              out=out, scheduler=scheduler, cluster=cluster,
+                              progress=progress)
     except tuning.TuneInterrupted as e:
         r = e.result
         raise Interrupted(f"{r.generations_done} finished generations "

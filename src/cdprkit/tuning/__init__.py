@@ -12,14 +12,14 @@ See ``docs/tuning.md``.
 
 from .algorithms import ALGORITHMS, MIN_POPULATION
 from .backends import DaskBackend, LocalBackend, make_backend
-from .evaluate import Evaluator, Setup, make_setup
+from .evaluate import Cancelled, Evaluator, Setup, make_setup, read_trajectories
 from .expressions import metric_names, parse_constraint, parse_expression
 from .params import ParamSpec, VarySpec, parse_param, parse_vary, tunable_fields
 from .sweep import SweepInterrupted, SweepResult, sweep
 from .tune import TuneInterrupted, TuneResult, load_checkpoint, resume, tune
 
-__all__ = ["ALGORITHMS", "MIN_POPULATION", "DaskBackend", "Evaluator", "LocalBackend",
+__all__ = ["ALGORITHMS", "MIN_POPULATION", "Cancelled", "DaskBackend", "Evaluator", "LocalBackend",
            "ParamSpec", "Setup", "SweepInterrupted", "SweepResult", "TuneInterrupted",
            "TuneResult", "VarySpec", "load_checkpoint", "make_backend", "make_setup",
            "metric_names", "parse_constraint", "parse_expression", "parse_param",
-           "parse_vary", "resume", "sweep", "tunable_fields", "tune"]
+           "parse_vary", "read_trajectories", "resume", "sweep", "tunable_fields", "tune"]

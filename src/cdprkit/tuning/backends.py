@@ -1,6 +1,6 @@
 """Where a population is evaluated: this machine, or a Dask distributed cluster.
 
-A backend has ``evaluate(setup, X, keep_metrics) -> dict`` (the arrays of
+A backend has ``evaluate(setup, X, keep_metrics, cancel) -> dict`` (the arrays of
 :meth:`cdprkit.tuning.evaluate.Evaluator.evaluate`) and ``close()``. :class:`LocalBackend`
 runs one batched rollout per scenario on this machine's cores. :class:`DaskBackend` splits
 the population into chunks and evaluates each on a worker with
@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
-from .evaluate import Evaluator, Setup, evaluate_chunk
+from .evaluate import Evaluator, Setup, check_cancel, evaluate_chunk
 
 
 class LocalBackend:
@@ -33,12 +33,14 @@ class LocalBackend:
     def __init__(self) -> None:
         self._ev: dict[str, Evaluator] = {}
 
-    def evaluate(self, setup: Setup, X: np.ndarray, keep_metrics: bool = False
-                 ) -> dict[str, Any]:
+    def evaluate(self, setup: Setup, X: np.ndarray, keep_metrics: bool = False,
+                 cancel: Any = None) -> dict[str, Any]:
+        """Evaluate ``X`` (N, d); ``cancel`` is checked before every scenario's batch
+        (:class:`~cdprkit.tuning.evaluate.Cancelled` when set)."""
         ev = self._ev.get(setup.token)
         if ev is None:
             ev = self._ev[setup.token] = Evaluator(setup)
-        return ev.evaluate(X, keep_metrics)
+        return ev.evaluate(X, keep_metrics, cancel)
 
     def describe(self) -> str:
         import os
@@ -133,14 +135,22 @@ class DaskBackend:
         return (f"dask {self.address} ({len(workers)} workers, "
                 f"{sum(workers.values())} threads)")
 
-    def evaluate(self, setup: Setup, X: np.ndarray, keep_metrics: bool = False
-                 ) -> dict[str, Any]:
+    def evaluate(self, setup: Setup, X: np.ndarray, keep_metrics: bool = False,
+                 cancel: Any = None) -> dict[str, Any]:
+        """Evaluate ``X`` (N, d) in chunks; ``cancel`` is polled while they run (set: the
+        chunks are cancelled and :class:`~cdprkit.tuning.evaluate.Cancelled` raised)."""
+        from distributed import wait
+
         X = np.atleast_2d(np.asarray(X, float))
         n = self.chunks if self.chunks is not None else 2 * self.n_threads()
         parts = [c for c in np.array_split(X, max(1, min(n, X.shape[0]))) if c.shape[0]]
+        check_cancel(cancel)
         futures = [self.client.submit(self.task, setup, c, keep_metrics, pure=False,
                                       retries=self.retries) for c in parts]
         try:
+            while cancel is not None and wait(futures, timeout=0.2,
+                                              return_when="ALL_COMPLETED").not_done:
+                check_cancel(cancel)
             return merge(self.client.gather(futures))
         except BaseException:
             self.client.cancel(futures)

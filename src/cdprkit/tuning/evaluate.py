@@ -111,9 +111,57 @@ def _load(item: Any) -> tuple[dict[str, Any], Any]:
     return data, sc
 
 
+def read_trajectories(path: str | FilePath) -> list[dict[str, Any]]:
+    """The trajectory list of a YAML file: a list of trajectory mappings, or a mapping with
+    a ``trajectories:`` list (as ``cdpr tune --trajectories FILE`` reads it)."""
+    from ..model.loading import read_yaml
+
+    data = read_yaml(FilePath(path))
+    if isinstance(data, dict) and set(data) == {"trajectories"}:
+        data = data["trajectories"]
+    if not isinstance(data, list):
+        raise InputError(f"--trajectories {path}: expected a list of trajectory mappings "
+                         "(or a mapping with a `trajectories:` list)")
+    return data
+
+
+def with_trajectories(loaded: list[tuple[dict[str, Any], Any]],
+                      trajectories: Sequence[Any]) -> list[tuple[dict[str, Any], Any]]:
+    """Each scenario once per trajectory of ``trajectories`` (its own one replaced).
+
+    The copies are named ``<scenario>/<i>:<type>`` (``i`` from 1) and validated here, so
+    that a bad trajectory is refused before any simulation, named ``trajectories[i]``.
+    """
+    from ..errors import ConfigError
+    from ..sim import scenario_from_dict
+
+    if isinstance(trajectories, dict) or not isinstance(trajectories, Sequence) or \
+            isinstance(trajectories, str):
+        raise InputError("trajectories: expected a list of trajectory mappings "
+                         "(e.g. [{type: circle, radius: 0.05, period: 2.0}, ...])")
+    if not trajectories:
+        raise InputError("trajectories: the list is empty (omit it to use the scenario's "
+                         "own trajectory)")
+    out = []
+    for data, sc in loaded:
+        for i, traj in enumerate(trajectories):
+            if not isinstance(traj, dict) or "type" not in traj:
+                raise InputError(f"trajectories[{i}]: expected a trajectory mapping with a "
+                                 f"`type`, got {traj!r}")
+            d = copy.deepcopy(data)
+            d["trajectory"] = copy.deepcopy(traj)
+            d["name"] = f"{sc.name}/{i + 1}:{traj['type']}"
+            try:
+                out.append((d, scenario_from_dict(d, f"trajectories[{i}]")))
+            except CdprError as e:
+                raise ConfigError(f"scenario {sc.name!r}, trajectories[{i}]: {e}") from None
+    return out
+
+
 def make_setup(scenarios: Sequence[Any], params: Sequence[str], objective: str | None,
                constraints: Sequence[str], *, record_every: int = 1, seeds: bool = False,
-               check_values: Sequence[np.ndarray] = ()) -> Setup:
+               check_values: Sequence[np.ndarray] = (),
+               trajectories: Sequence[Any] | None = None) -> Setup:
     """Validate everything an evaluation needs, before any simulation.
 
     Parameters
@@ -129,6 +177,10 @@ def make_setup(scenarios: Sequence[Any], params: Sequence[str], objective: str |
     check_values : sequence of ndarray (d,)
         Parameter vectors (e.g. the bounds) every scenario must accept: each is prepared
         once, so that an invalid value fails here, naming the field.
+    trajectories : sequence of dict, optional
+        Trajectory mappings: every scenario is evaluated once per trajectory (its own
+        trajectory replaced), each as its own batched rollout
+        (:func:`with_trajectories`); the objective is summed over all of them.
 
     Raises
     ------
@@ -144,6 +196,8 @@ def make_setup(scenarios: Sequence[Any], params: Sequence[str], objective: str |
     if record_every < 1:
         raise InputError(f"record_every must be >= 1, got {record_every}")
     loaded = [_load(s) for s in scenarios]
+    if trajectories is not None:
+        loaded = with_trajectories(loaded, trajectories)
     paths = [parse_path(p, "--param" if not seeds else "--vary") for p in params]
     if len({p.text for p in paths}) != len(paths):
         raise InputError("a parameter path is given twice")
@@ -156,7 +210,10 @@ def make_setup(scenarios: Sequence[Any], params: Sequence[str], objective: str |
     gain_names: list[str | None] = []
     for data, sc in loaded:
         robot = load_robot(sc.robot)
-        base = prepare(sc, robot=robot)
+        try:
+            base = prepare(sc, robot=robot)
+        except CdprError as e:
+            raise type(e)(f"scenario {sc.name!r}: {e}") from None
         resolved = [resolve_path(p.text, sc, base, seeds=seeds, what=what) for p in paths]
         here = [c for c, _ in resolved]
         if canon is None:
@@ -194,6 +251,16 @@ def make_setup(scenarios: Sequence[Any], params: Sequence[str], objective: str |
                  tuple(c.text if c.index is None else f"{c.field}[{c.index}]"
                        for c in canon or []), tuple(integer), objective, tuple(constraints),
                  record_every, tuple(gain_names)).with_token()
+
+
+class Cancelled(Exception):
+    """An evaluation stopped by its cancellation token (its generation is not finished)."""
+
+
+def check_cancel(cancel: Any) -> None:
+    """Raise :class:`Cancelled` when the token ``cancel`` (``is_set()``) is set."""
+    if cancel is not None and cancel.is_set():
+        raise Cancelled
 
 
 class Evaluator:
@@ -301,8 +368,13 @@ class Evaluator:
                 status[j] = f"stopped: {t.get('reason')} at t = {t.get('time', 0):.4g} s"
         return env, status
 
-    def evaluate(self, X: np.ndarray, keep_metrics: bool = False) -> dict[str, Any]:
+    def evaluate(self, X: np.ndarray, keep_metrics: bool = False, cancel: Any = None
+                 ) -> dict[str, Any]:
         """Evaluate the parameter matrix ``X`` (N, d) on every scenario.
+
+        ``cancel`` (an object with ``is_set()``, e.g. :class:`threading.Event`) is checked
+        before every scenario's batch: when set, :class:`Cancelled` is raised and nothing
+        of this evaluation is returned.
 
         Returns
         -------
@@ -321,6 +393,7 @@ class Evaluator:
         status = ["ok"] * N
         envs = []
         for s in range(len(self.bases)):
+            check_cancel(cancel)
             env, st = self.run_scenario(s, X)
             envs.append(env)
             done &= env["completed"] > 0.5
@@ -375,4 +448,5 @@ def evaluate_chunk(setup: Setup, X: np.ndarray, keep_metrics: bool = False) -> d
     return ev.evaluate(X, keep_metrics)
 
 
-__all__ = ["Evaluator", "Setup", "evaluate_chunk", "make_setup"]
+__all__ = ["Cancelled", "Evaluator", "Setup", "evaluate_chunk", "make_setup", "read_trajectories",
+           "with_trajectories"]

@@ -27,7 +27,7 @@ import numpy as np
 from ..errors import InputError
 from .algorithms import check_algorithm, make_optimizer
 from .backends import DaskBackend, LocalBackend, make_backend
-from .evaluate import Setup, make_setup
+from .evaluate import Cancelled, Setup, make_setup
 from .params import ParamSpec, parse_param, parse_path, with_values
 
 CHECKPOINT_VERSION = 1
@@ -290,6 +290,7 @@ def load_checkpoint(out: str | Path) -> TuneState:
 def tune(scenarios: Sequence[Any] | Any, params: Sequence[str | ParamSpec], objective: str,
          *, constraints: Sequence[str] = (), algorithm: str = "pso", population: int = 32,
          generations: int = 20, seed: int = 0, record_every: int = 1,
+         trajectories: Sequence[dict[str, Any]] | None = None,
          out: str | Path | None = None, write: bool = True,
          backend: LocalBackend | DaskBackend | None = None, scheduler: str | None = None,
          cluster: str | None = None, progress: Progress | None = None,
@@ -315,6 +316,10 @@ def tune(scenarios: Sequence[Any] | Any, params: Sequence[str | ParamSpec], obje
         Seed of the optimiser's random generator.
     record_every : int
         Metrics on every ``record_every``-th control period.
+    trajectories : sequence of dict, optional
+        Trajectory mappings (``{"type": "circle", ...}``): every scenario is evaluated once
+        per trajectory (its own trajectory replaced), each as its own batched rollout; the
+        objective is summed over all of them and each constraint must hold in each.
     out : path, optional
         Output directory (created; an existing non-empty one is refused); default
         ``out/tune-<scenario name>``. ``write=False``: no files, no checkpoints.
@@ -323,7 +328,10 @@ def tune(scenarios: Sequence[Any] | Any, params: Sequence[str | ParamSpec], obje
     progress : callable(done, total, best), optional
         Called after every generation.
     cancel : threading.Event, optional
-        Set it to stop after the current generation (status ``cancelled``).
+        Set it to stop (status ``cancelled``): checked before every generation and before
+        every scenario's (trajectory's) batch within one; an unfinished generation is
+        discarded, every finished one is kept (and checkpointed: :func:`resume` redoes the
+        discarded one).
 
     Returns
     -------
@@ -345,7 +353,7 @@ def tune(scenarios: Sequence[Any] | Any, params: Sequence[str | ParamSpec], obje
         raise InputError(f"--generations {generations}: needs at least 1")
     scs = list(scenarios) if isinstance(scenarios, list | tuple) else [scenarios]
     setup = make_setup(scs, [p.path for p in specs], objective, constraints,
-                       record_every=record_every,
+                       record_every=record_every, trajectories=trajectories,
                        check_values=[np.array([p.lo for p in specs]),
                                      np.array([p.hi for p in specs])])
     opt = make_optimizer(algorithm, len(specs), len(setup.constraints) + 1, population, seed)
@@ -364,12 +372,31 @@ def tune(scenarios: Sequence[Any] | Any, params: Sequence[str | ParamSpec], obje
             be.close()
 
 
-def resume(out: str | Path, *, backend: LocalBackend | DaskBackend | None = None,
+def resume(out: str | Path, *, generations: int | None = None,
+           backend: LocalBackend | DaskBackend | None = None,
            scheduler: str | None = None, cluster: str | None = None,
            progress: Progress | None = None, cancel: threading.Event | None = None
            ) -> TuneResult:
-    """Continue the tuning run saved in ``out`` (from its last finished generation)."""
+    """Continue the tuning run saved in ``out`` from its last finished generation.
+
+    Parameters
+    ----------
+    out : path
+        The directory of the run (its ``checkpoint.pkl``).
+    generations : int, optional
+        The run's new total of generations: larger than the saved one adds generations (a
+        finished run continues), and the result equals an uninterrupted run of
+        ``generations`` with the same seed (the optimisers' steps do not depend on the
+        total). Default: the saved total. It cannot be below the generations already done.
+    backend, scheduler, cluster, progress, cancel :
+        As in :func:`tune`.
+    """
     state = load_checkpoint(out)
+    if generations is not None:
+        if generations < max(state.generation, 1):
+            raise InputError(f"--generations {generations}: the run in {out} has already "
+                             f"finished {state.generation} generations")
+        state.generations = generations
     own = backend is None
     be = backend if backend is not None else make_backend(scheduler, cluster)
     try:
@@ -395,7 +422,11 @@ def _loop(state: TuneState, backend: Any, out: Path | None, progress: Progress |
             t0 = time.perf_counter()
             U = state.optimizer.ask()
             X = np.stack([p.decode(U[:, j]) for j, p in enumerate(specs)], axis=1)
-            res = backend.evaluate(state.setup, X)
+            try:
+                res = backend.evaluate(state.setup, X, cancel=cancel)
+            except Cancelled:  # the unfinished generation is discarded
+                status = "cancelled"
+                break
             F, G, done = res["objective"], res["constraints"], res["completed"]
             ok = done & np.isfinite(F)
             state.optimizer.tell(F, np.concatenate([(~ok).astype(float)[:, None], G], axis=1))
