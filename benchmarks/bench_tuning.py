@@ -88,47 +88,61 @@ def overhead(generations: int = 7, n: int = 64) -> dict[str, float]:
     the same calls (``simulate_batch`` timed where the evaluator calls it), so the machine's
     load shifts both parts alike. Both variant paths, interleaved generation by generation.
 
-    Returns medians over ``generations`` (s) and the overhead fractions.
+    Returns medians over ``generations`` (s), the overhead fractions, and the shares of the
+    wall time spent building the variants (``Prepared.with_params``) and reducing the runs to
+    metrics (``batch_metrics``) on the ``with_params`` path.
     """
     import statistics
     import time
 
     import cdprkit.sim as sim
+    import cdprkit.tuning.evaluate as evaluate
 
     setup = make_setup([SCENARIO], [p.path for p in PARAMS], "rmse",
                        ["min_tension >= t_min"])
     fast, slow = Evaluator(setup), Evaluator(setup)
     slow.with_params = False
-    raw = sim.simulate_batch
-    inside: list[float] = []
+    raw, raw_metrics, raw_variants = sim.simulate_batch, evaluate.batch_metrics, fast.variants
+    inside: dict[str, list[float]] = {"rollouts": [], "metrics": [], "variants": []}
 
-    def timed(*a, **k):
-        t = time.perf_counter()
-        try:
-            return raw(*a, **k)
-        finally:
-            inside.append(time.perf_counter() - t)
+    def timer(fn, key):
+        def timed(*a, **k):
+            t = time.perf_counter()
+            try:
+                return fn(*a, **k)
+            finally:
+                inside[key].append(time.perf_counter() - t)
+        return timed
 
-    sim.simulate_batch = timed
+    sim.simulate_batch = timer(raw, "rollouts")
+    evaluate.batch_metrics = timer(raw_metrics, "metrics")
+    fast.variants = timer(raw_variants, "variants")
     try:
         fast.evaluate(population(4)), slow.evaluate(population(4))
-        res: dict[str, list[float]] = {"total": [], "rollouts": [], "total_dict": [],
-                                       "rollouts_dict": []}
+        res: dict[str, list[float]] = {"total": [], "rollouts": [], "metrics": [],
+                                       "variants": [], "total_dict": [], "rollouts_dict": []}
         for g in range(generations):
             X = population(n, seed=g)
             for ev, suffix in ((fast, ""), (slow, "_dict")):
-                inside.clear()
+                for v in inside.values():
+                    v.clear()
                 t = time.perf_counter()
                 ev.evaluate(X)
                 res["total" + suffix].append(time.perf_counter() - t)
-                res["rollouts" + suffix].append(sum(inside))
+                res["rollouts" + suffix].append(sum(inside["rollouts"]))
+                if not suffix:
+                    res["metrics"].append(sum(inside["metrics"]))
+                    res["variants"].append(sum(inside["variants"]))
     finally:
-        sim.simulate_batch = raw
+        sim.simulate_batch, evaluate.batch_metrics = raw, raw_metrics
     out = {k: statistics.median(v) for k, v in res.items()}
     out["overhead"] = statistics.median(
         1 - r / t for r, t in zip(res["rollouts"], res["total"], strict=True))
     out["overhead_dict"] = statistics.median(
         1 - r / t for r, t in zip(res["rollouts_dict"], res["total_dict"], strict=True))
+    for key in ("metrics", "variants"):
+        out[f"{key}_share"] = statistics.median(
+            v / t for v, t in zip(res[key], res["total"], strict=True))
     out["robot_steps_per_s"] = n * 2001 / out["total"]
     out["numba_threads"] = numba.get_num_threads()
     return out

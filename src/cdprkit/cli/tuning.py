@@ -44,16 +44,16 @@ def tune_cmd(
         "--param", help="NAME=LO:HI (or NAME=LO:HI:log), NAME a dotted scenario path such "
         "as controller.kp or controller.kp[0]; repeatable.")] = None,
     algorithm: Annotated[str | None, typer.Option(
-        "--algorithm", help="pso, ga, de or cmaes [default: pso].")] = None,
+        "--algorithm", help="pso, ga, de or cmaes (default pso).")] = None,
     population: Annotated[int | None, typer.Option(
-        "--population", help="Individuals per generation [default: 32].")] = None,
+        "--population", help="Individuals per generation (default 32).")] = None,
     generations: Annotated[int | None, typer.Option(
-        "--generations", help="Generations [default: 20]; with --resume the new total "
+        "--generations", help="Generations (default 20); with --resume the new total "
         "(larger than the saved one: continue with more generations).")] = None,
     objective: Annotated[str | None, typer.Option(
         "--objective", help="Expression over metrics to minimise, summed over the "
         "scenarios and trajectories, e.g. 'rmse' or 'ITAE + 1e-6 * effort' "
-        "(docs/tuning.md) [default: rmse].")] = None,
+        "(docs/tuning.md); default rmse.")] = None,
     constraint: Annotated[list[str] | None, typer.Option(
         "--constraint", help="e.g. 'min_tension >= t_min', no_slack; must hold in every "
         "scenario and trajectory; repeatable.")] = None,
@@ -62,9 +62,9 @@ def tune_cmd(
         "scenario is evaluated once per trajectory (its own one replaced), each as its own "
         "batched rollout.", show_default=False)] = None,
     seed: Annotated[int | None, typer.Option(
-        "--seed", help="Seed of the optimiser [default: 0].")] = None,
+        "--seed", help="Seed of the optimiser (default 0).")] = None,
     record_every: Annotated[int | None, typer.Option(
-        "--record-every", help="Metrics on every k-th control period [default: 1].")] = None,
+        "--record-every", help="Metrics on every k-th control period (default 1).")] = None,
     out: Annotated[Path | None, typer.Option(
         "--out", help="Output directory (new or empty; default out/tune-<scenario>).")] = None,
     resume: Annotated[Path | None, typer.Option(
@@ -75,14 +75,7 @@ def tune_cmd(
     cluster: ClusterOpt = None,
     json_out: JsonOpt = False,
 ) -> None:
-    """Tune scenario parameters (gains) with PSO, GA, DE or CMA-ES over batched rollouts.
-
-    Each generation is one batched rollout per scenario (and per trajectory); a checkpoint
-    is written after every generation. Ctrl-C keeps every finished generation (exit 130);
-    `cdpr tune --resume DIR` continues, `--resume DIR --generations G` adds generations,
-    with the result of an uninterrupted run of the same seed. Exit 1: no feasible
-    evaluation.
-    """
+    """Tune scenario parameters (gains) with PSO, GA, DE or CMA-ES over batched rollouts."""
     from .. import tuning
 
     if resume is not None:
@@ -201,7 +194,16 @@ def sweep_cmd(
     console.print(f"written to {res.out}", highlight=False, soft_wrap=True)
 
 
+TUNE_HELP = (
+    "Tune scenario parameters (gains) with PSO, GA, DE or CMA-ES over batched rollouts.\n\n"
+    "Each generation is one batched rollout per scenario (and per trajectory of "
+    "--trajectories); the objective is summed over them. A checkpoint is written after "
+    "every generation: Ctrl-C keeps every finished generation (exit 130), `--resume DIR` "
+    "continues, `--resume DIR --generations G` adds generations, with the result of an "
+    "uninterrupted run of the same seed. Exit 1: no feasible evaluation.")
+
+
 def register(app: typer.Typer) -> None:
     """Add ``tune`` and ``sweep`` to ``app``."""
-    app.command("tune")(tune_cmd)
+    app.command("tune", help=TUNE_HELP)(tune_cmd)
     app.command("sweep")(sweep_cmd)
