@@ -54,65 +54,71 @@ def batch_sums(runs, act: np.ndarray, ref: np.ndarray, cmd: np.ndarray, ten: np.
         Written (layout in the module docstring); a run with fewer than two rows or any
         non-finite value read gets a row of NaN.
     """
+    for j in range(len(runs)):
+        run_metrics(runs[j], act, ref, cmd, ten, npos, out[j])
+
+
+@njit(cache=True, error_model="numpy", nogil=True)
+def run_metrics(d: np.ndarray, act: np.ndarray, ref: np.ndarray, cmd: np.ndarray,
+                ten: np.ndarray, npos: int, o: np.ndarray) -> None:
+    """One row ``o`` of the metric table from one run's rows ``d`` (K, C) (see
+    :func:`batch_sums`)."""
     n = act.shape[0]
     m = cmd.shape[0]
     b = n + 1
     c0 = 7 * b
-    for j in range(len(runs)):
-        d = runs[j]
-        o = out[j]
-        K = d.shape[0]
-        o[:] = 0.0
-        if K < 2:
-            o[:] = np.nan
-            continue
-        for i in range(m):
-            o[c0 + m + i] = np.inf
-            o[c0 + 2 * m + i] = -np.inf
-        check = 0.0
-        t0 = d[0, 0]
-        for k in range(K):
-            t = d[k, 0]
-            w = 0.5 * (d[min(k + 1, K - 1), 0] - d[max(k - 1, 0), 0])
-            wt = w * (t - t0)
-            en2 = 0.0
-            for a in range(n):
-                e = d[k, act[a]] - d[k, ref[a]]
-                ae = abs(e)
-                o[a] += w * e * e
-                o[b + a] += w * ae
-                o[2 * b + a] += wt * ae
-                if ae > o[5 * b + a]:
-                    o[5 * b + a] = ae
-                if a < npos:
-                    en2 += e * e
-                check += e
-            en = math.sqrt(en2)
-            o[n] += w * en2
-            o[b + n] += w * en
-            o[2 * b + n] += wt * en
-            if en > o[5 * b + n]:
-                o[5 * b + n] = en
-            for i in range(m):
-                u = d[k, cmd[i]]
-                o[c0 + i] += w * u * u
-                tv = d[k, ten[i]]
-                if tv < o[c0 + m + i]:
-                    o[c0 + m + i] = tv
-                if tv > o[c0 + 2 * m + i]:
-                    o[c0 + 2 * m + i] = tv
-                check += u + tv
-        span = d[K - 1, 0] - t0
-        if not (math.isfinite(check) and math.isfinite(span)):
-            o[:] = np.nan
-            continue
+    K = d.shape[0]
+    o[:] = 0.0
+    if K < 2:
+        o[:] = np.nan
+        return
+    for i in range(m):
+        o[c0 + m + i] = np.inf
+        o[c0 + 2 * m + i] = -np.inf
+    check = 0.0
+    t0 = d[0, 0]
+    for k in range(K):
+        t = d[k, 0]
+        w = 0.5 * (d[min(k + 1, K - 1), 0] - d[max(k - 1, 0), 0])
+        wt = w * (t - t0)
         en2 = 0.0
         for a in range(n):
-            e = d[K - 1, act[a]] - d[K - 1, ref[a]]
-            o[6 * b + a] = abs(e)
+            e = d[k, act[a]] - d[k, ref[a]]
+            ae = abs(e)
+            o[a] += w * e * e
+            o[b + a] += w * ae
+            o[2 * b + a] += wt * ae
+            if ae > o[5 * b + a]:
+                o[5 * b + a] = ae
             if a < npos:
                 en2 += e * e
-        o[6 * b + n] = math.sqrt(en2)
-        for a in range(b):
-            o[3 * b + a] = o[a] / span
-            o[4 * b + a] = math.sqrt(o[3 * b + a])
+            check += e
+        en = math.sqrt(en2)
+        o[n] += w * en2
+        o[b + n] += w * en
+        o[2 * b + n] += wt * en
+        if en > o[5 * b + n]:
+            o[5 * b + n] = en
+        for i in range(m):
+            u = d[k, cmd[i]]
+            o[c0 + i] += w * u * u
+            tv = d[k, ten[i]]
+            if tv < o[c0 + m + i]:
+                o[c0 + m + i] = tv
+            if tv > o[c0 + 2 * m + i]:
+                o[c0 + 2 * m + i] = tv
+            check += u + tv
+    span = d[K - 1, 0] - t0
+    if not (math.isfinite(check) and math.isfinite(span)):
+        o[:] = np.nan
+        return
+    en2 = 0.0
+    for a in range(n):
+        e = d[K - 1, act[a]] - d[K - 1, ref[a]]
+        o[6 * b + a] = abs(e)
+        if a < npos:
+            en2 += e * e
+    o[6 * b + n] = math.sqrt(en2)
+    for a in range(b):
+        o[3 * b + a] = o[a] / span
+        o[4 * b + a] = math.sqrt(o[3 * b + a])

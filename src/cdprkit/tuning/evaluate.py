@@ -335,8 +335,10 @@ class Evaluator:
                 out.append(e)
         return out
 
-    def run_scenario(self, s: int, X: np.ndarray) -> tuple[dict[str, np.ndarray], list[str]]:
-        """Metric arrays (N,) of scenario ``s`` and one status string per row."""
+    def run_scenario(self, s: int, X: np.ndarray, cancel: Any = None
+                     ) -> tuple[dict[str, np.ndarray], list[str]]:
+        """Metric arrays (N,) of scenario ``s`` and one status string per row (``cancel``
+        checked before every batch: :class:`Cancelled`)."""
         from ..sim import simulate_batch
 
         N = X.shape[0]
@@ -352,13 +354,14 @@ class Evaluator:
             rows = -(-p0.K // self.setup.record_every)
             per = max(1, BATCH_BYTES // (8 * rows * len(p0.columns)))
             for a in range(0, len(ok), per):
+                check_cancel(cancel)
                 part = ok[a:a + per]
                 res = simulate_batch([preps[j] for j in part],
                                      record_every=self.setup.record_every)
                 for j, r in zip(part, res, strict=True):
                     runs[j] = r
-            if s not in self._layouts:
-                self._layouts[s] = Layout(p0.columns, self.robots[s])
+            if s not in self._layouts:  # the columns the batch result names
+                self._layouts[s] = Layout(runs[ok[0]].columns, self.robots[s])
         layout = self._layouts.get(s) or Layout(_columns(self.robots[s], self.bases[s]),
                                                 self.robots[s])
         env = batch_metrics([r if r is not None else _NoRun() for r in runs], layout)
@@ -373,8 +376,9 @@ class Evaluator:
         """Evaluate the parameter matrix ``X`` (N, d) on every scenario.
 
         ``cancel`` (an object with ``is_set()``, e.g. :class:`threading.Event`) is checked
-        before every scenario's batch: when set, :class:`Cancelled` is raised and nothing
-        of this evaluation is returned.
+        before every batched rollout (one per scenario, or per part of a population too
+        large for one record array): when set, :class:`Cancelled` is raised and nothing of
+        this evaluation is returned.
 
         Returns
         -------
@@ -393,8 +397,7 @@ class Evaluator:
         status = ["ok"] * N
         envs = []
         for s in range(len(self.bases)):
-            check_cancel(cancel)
-            env, st = self.run_scenario(s, X)
+            env, st = self.run_scenario(s, X, cancel)
             envs.append(env)
             done &= env["completed"] > 0.5
             for j in range(N):
