@@ -60,6 +60,13 @@ def test_plain_gains_equal_the_rebuilt_controller(ctrl):
         assert p.controller.config.model_dump()[f] == cur  # the original is untouched
 
 
+def test_every_controller_with_plain_gains_is_checked():
+    from cdprkit.control.base import controller_class, known_controllers
+
+    declared = {c for c in known_controllers() if controller_class(c).plain_gains}
+    assert declared == {c["type"] for c in CONTROLLERS}
+
+
 def test_fast_path_refuses_what_the_config_refuses():
     p = prepare({**BASE, "controller": CONTROLLERS[0]})
     with pytest.raises(ConfigError, match=r"'kp'.*>= 0"):
