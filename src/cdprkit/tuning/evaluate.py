@@ -111,9 +111,57 @@ def _load(item: Any) -> tuple[dict[str, Any], Any]:
     return data, sc
 
 
+def read_trajectories(path: str | FilePath) -> list[dict[str, Any]]:
+    """The trajectory list of a YAML file: a list of trajectory mappings, or a mapping with
+    a ``trajectories:`` list (as ``cdpr tune --trajectories FILE`` reads it)."""
+    from ..model.loading import read_yaml
+
+    data = read_yaml(FilePath(path))
+    if isinstance(data, dict) and set(data) == {"trajectories"}:
+        data = data["trajectories"]
+    if not isinstance(data, list):
+        raise InputError(f"--trajectories {path}: expected a list of trajectory mappings "
+                         "(or a mapping with a `trajectories:` list)")
+    return data
+
+
+def with_trajectories(loaded: list[tuple[dict[str, Any], Any]],
+                      trajectories: Sequence[Any]) -> list[tuple[dict[str, Any], Any]]:
+    """Each scenario once per trajectory of ``trajectories`` (its own one replaced).
+
+    The copies are named ``<scenario>/<i>:<type>`` (``i`` from 1) and validated here, so
+    that a bad trajectory is refused before any simulation, named ``trajectories[i]``.
+    """
+    from ..errors import ConfigError
+    from ..sim import scenario_from_dict
+
+    if isinstance(trajectories, dict) or not isinstance(trajectories, Sequence) or \
+            isinstance(trajectories, str):
+        raise InputError("trajectories: expected a list of trajectory mappings "
+                         "(e.g. [{type: circle, radius: 0.05, period: 2.0}, ...])")
+    if not trajectories:
+        raise InputError("trajectories: the list is empty (omit it to use the scenario's "
+                         "own trajectory)")
+    out = []
+    for data, sc in loaded:
+        for i, traj in enumerate(trajectories):
+            if not isinstance(traj, dict) or "type" not in traj:
+                raise InputError(f"trajectories[{i}]: expected a trajectory mapping with a "
+                                 f"`type`, got {traj!r}")
+            d = copy.deepcopy(data)
+            d["trajectory"] = copy.deepcopy(traj)
+            d["name"] = f"{sc.name}/{i + 1}:{traj['type']}"
+            try:
+                out.append((d, scenario_from_dict(d, f"trajectories[{i}]")))
+            except CdprError as e:
+                raise ConfigError(f"scenario {sc.name!r}, trajectories[{i}]: {e}") from None
+    return out
+
+
 def make_setup(scenarios: Sequence[Any], params: Sequence[str], objective: str | None,
                constraints: Sequence[str], *, record_every: int = 1, seeds: bool = False,
-               check_values: Sequence[np.ndarray] = ()) -> Setup:
+               check_values: Sequence[np.ndarray] = (),
+               trajectories: Sequence[Any] | None = None) -> Setup:
     """Validate everything an evaluation needs, before any simulation.
 
     Parameters
@@ -129,6 +177,10 @@ def make_setup(scenarios: Sequence[Any], params: Sequence[str], objective: str |
     check_values : sequence of ndarray (d,)
         Parameter vectors (e.g. the bounds) every scenario must accept: each is prepared
         once, so that an invalid value fails here, naming the field.
+    trajectories : sequence of dict, optional
+        Trajectory mappings: every scenario is evaluated once per trajectory (its own
+        trajectory replaced), each as its own batched rollout
+        (:func:`with_trajectories`); the objective is summed over all of them.
 
     Raises
     ------
@@ -144,6 +196,8 @@ def make_setup(scenarios: Sequence[Any], params: Sequence[str], objective: str |
     if record_every < 1:
         raise InputError(f"record_every must be >= 1, got {record_every}")
     loaded = [_load(s) for s in scenarios]
+    if trajectories is not None:
+        loaded = with_trajectories(loaded, trajectories)
     paths = [parse_path(p, "--param" if not seeds else "--vary") for p in params]
     if len({p.text for p in paths}) != len(paths):
         raise InputError("a parameter path is given twice")
@@ -156,7 +210,10 @@ def make_setup(scenarios: Sequence[Any], params: Sequence[str], objective: str |
     gain_names: list[str | None] = []
     for data, sc in loaded:
         robot = load_robot(sc.robot)
-        base = prepare(sc, robot=robot)
+        try:
+            base = prepare(sc, robot=robot)
+        except CdprError as e:
+            raise type(e)(f"scenario {sc.name!r}: {e}") from None
         resolved = [resolve_path(p.text, sc, base, seeds=seeds, what=what) for p in paths]
         here = [c for c, _ in resolved]
         if canon is None:
@@ -194,6 +251,16 @@ def make_setup(scenarios: Sequence[Any], params: Sequence[str], objective: str |
                  tuple(c.text if c.index is None else f"{c.field}[{c.index}]"
                        for c in canon or []), tuple(integer), objective, tuple(constraints),
                  record_every, tuple(gain_names)).with_token()
+
+
+class Cancelled(Exception):
+    """An evaluation stopped by its cancellation token (its generation is not finished)."""
+
+
+def check_cancel(cancel: Any) -> None:
+    """Raise :class:`Cancelled` when the token ``cancel`` (``is_set()``) is set."""
+    if cancel is not None and cancel.is_set():
+        raise Cancelled
 
 
 class Evaluator:
@@ -268,8 +335,10 @@ class Evaluator:
                 out.append(e)
         return out
 
-    def run_scenario(self, s: int, X: np.ndarray) -> tuple[dict[str, np.ndarray], list[str]]:
-        """Metric arrays (N,) of scenario ``s`` and one status string per row."""
+    def run_scenario(self, s: int, X: np.ndarray, cancel: Any = None
+                     ) -> tuple[dict[str, np.ndarray], list[str]]:
+        """Metric arrays (N,) of scenario ``s`` and one status string per row (``cancel``
+        checked before every batch: :class:`Cancelled`)."""
         from ..sim import simulate_batch
 
         N = X.shape[0]
@@ -285,13 +354,14 @@ class Evaluator:
             rows = -(-p0.K // self.setup.record_every)
             per = max(1, BATCH_BYTES // (8 * rows * len(p0.columns)))
             for a in range(0, len(ok), per):
+                check_cancel(cancel)
                 part = ok[a:a + per]
                 res = simulate_batch([preps[j] for j in part],
                                      record_every=self.setup.record_every)
                 for j, r in zip(part, res, strict=True):
                     runs[j] = r
-            if s not in self._layouts:
-                self._layouts[s] = Layout(p0.columns, self.robots[s])
+            if s not in self._layouts:  # the columns the batch result names
+                self._layouts[s] = Layout(runs[ok[0]].columns, self.robots[s])
         layout = self._layouts.get(s) or Layout(_columns(self.robots[s], self.bases[s]),
                                                 self.robots[s])
         env = batch_metrics([r if r is not None else _NoRun() for r in runs], layout)
@@ -301,8 +371,14 @@ class Evaluator:
                 status[j] = f"stopped: {t.get('reason')} at t = {t.get('time', 0):.4g} s"
         return env, status
 
-    def evaluate(self, X: np.ndarray, keep_metrics: bool = False) -> dict[str, Any]:
+    def evaluate(self, X: np.ndarray, keep_metrics: bool = False, cancel: Any = None
+                 ) -> dict[str, Any]:
         """Evaluate the parameter matrix ``X`` (N, d) on every scenario.
+
+        ``cancel`` (an object with ``is_set()``, e.g. :class:`threading.Event`) is checked
+        before every batched rollout (one per scenario, or per part of a population too
+        large for one record array): when set, :class:`Cancelled` is raised and nothing of
+        this evaluation is returned.
 
         Returns
         -------
@@ -321,7 +397,7 @@ class Evaluator:
         status = ["ok"] * N
         envs = []
         for s in range(len(self.bases)):
-            env, st = self.run_scenario(s, X)
+            env, st = self.run_scenario(s, X, cancel)
             envs.append(env)
             done &= env["completed"] > 0.5
             for j in range(N):
@@ -375,4 +451,5 @@ def evaluate_chunk(setup: Setup, X: np.ndarray, keep_metrics: bool = False) -> d
     return ev.evaluate(X, keep_metrics)
 
 
-__all__ = ["Evaluator", "Setup", "evaluate_chunk", "make_setup"]
+__all__ = ["Cancelled", "Evaluator", "Setup", "evaluate_chunk", "make_setup", "read_trajectories",
+           "with_trajectories"]

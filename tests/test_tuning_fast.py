@@ -1,0 +1,134 @@
+"""The cheap parts of a tuning generation (issue 16): ``with_params`` through the plain gains
+and the batched metric kernel, each equal to the full computation it replaces."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cdprkit.control.base import build_controller
+from cdprkit.errors import ConfigError
+from cdprkit.sim import prepare
+
+BASE = {"name": "p4", "robot": "planar4", "duration": 0.05, "control_rate": 1000.0,
+        "plant": {"model": "rigid_winch"},
+        "trajectory": {"type": "circle", "radius": 0.05, "period": 2.0}}
+CONTROLLERS = [
+    {"type": "cartesian_pid", "kp": 400.0, "ki": 1000.0, "kd": 40.0},
+    {"type": "cartesian_pid", "kp": 400.0, "ki": 0.0, "kd": 0.0, "tracking_time": 0.2,
+     "anti_windup": "back_calculation"},
+    {"type": "cartesian_pd", "kp": 400.0, "kd": 40.0},
+    {"type": "computed_torque", "kp": 400.0, "kd": 40.0},
+    {"type": "smc"},
+]
+
+
+def _same(q, ref) -> None:
+    np.testing.assert_array_equal(q.params, ref.params)
+    np.testing.assert_array_equal(q.cstate0, ref.cstate0)
+    assert q.controller.config == ref.controller.config
+    assert q.scenario.controller == ref.controller.config.model_dump()
+    assert q.controller.param_names == ref.controller.param_names
+    assert (q.controller.n_state, q.controller.workspace_size, q.controller.aux_names) == (
+        ref.controller.n_state, ref.controller.workspace_size, ref.controller.aux_names)
+
+
+@pytest.mark.parametrize("ctrl", CONTROLLERS, ids=lambda c: c["type"])
+def test_plain_gains_equal_the_rebuilt_controller(ctrl):
+    p = prepare({**BASE, "controller": ctrl})
+    gains = type(p.controller).plain_gains
+    assert gains  # the fast path is declared for this controller
+    rng = np.random.default_rng(len(gains))
+    n = p.robot.n_dof
+    for trial in range(6):
+        f = gains[trial % len(gains)]
+        axis = p.robot.dof_names[trial % n]
+        value = float(rng.uniform(0.0, 900.0))
+        cur = p.controller.config.model_dump()[f]
+        vec = list(cur) if isinstance(cur, list) else [float(cur)] * n
+        vec[trial % n] = value
+        # a whole gain, one entry of it, and an integer all take the fast path
+        for change, field_value in (({f"controller.{f}": value}, value),
+                                    ({f"controller.{f}_{axis}": value}, vec),
+                                    ({f"controller.{f}": int(value)}, float(int(value)))):
+            fast = p.controller.with_gains({f: field_value})
+            assert fast is not None and fast.params is not p.controller.params
+            q = p.with_params(change)
+            ref = prepare({**BASE, "controller": {**ctrl, f: field_value}})
+            _same(q, ref)
+            assert q.refs is p.refs  # the preparation is shared
+        assert p.controller.config.model_dump()[f] == cur  # the original is untouched
+
+
+def test_every_controller_with_plain_gains_is_checked():
+    from cdprkit.control.base import controller_class, known_controllers
+
+    declared = {c for c in known_controllers() if controller_class(c).plain_gains}
+    assert declared == {c["type"] for c in CONTROLLERS}
+
+
+def test_fast_path_refuses_what_the_config_refuses():
+    p = prepare({**BASE, "controller": CONTROLLERS[0]})
+    with pytest.raises(ConfigError, match=r"'kp'.*>= 0"):
+        p.with_params(kp=-1.0)
+    with pytest.raises(ConfigError, match=r"'kd'.*finite"):
+        p.with_params(kd=float("nan"))
+    with pytest.raises(ConfigError, match=r"'kp'.*list of 2"):
+        p.with_params(kp=[1.0, 2.0, 3.0])
+    with pytest.raises(ConfigError, match="kp"):
+        p.with_params(kp="fast")  # not a number: the full validation names it
+    # a field outside the plain gains (a limit, a flag) is rebuilt, derived entries included
+    assert p.controller.with_gains({"i_limit": 3.0}) is None
+    q = p.with_params({"controller.i_limit": 3.0, "controller.kp": 700.0})
+    _same(q, prepare({**BASE, "controller": {**CONTROLLERS[0], "i_limit": 3.0, "kp": 700.0}}))
+    # the derived tracking time follows the changed gains
+    c = p.controller.with_gains({"ki": 90.0})  # Tt = sqrt(Ti Td) = sqrt(kd / ki)
+    ref = build_controller({**CONTROLLERS[0], "ki": 90.0}, p.robot)
+    np.testing.assert_array_equal(c.params, ref.params)
+    assert c.param("tracking_time_x") != p.controller.param("tracking_time_x")
+
+
+def test_batch_metrics_one_pass_equals_the_metric_functions():
+    from cdprkit.analysis.metrics import tracking_metrics
+    from cdprkit.sim import Run, simulate_batch
+    from cdprkit.tuning.metrics import Layout, batch_metrics
+
+    sc = {**BASE, "duration": 0.3, "controller": CONTROLLERS[0],
+          "disturbance": {"wrench": [0.0, 0.0], "start": 0.05}}
+    p = prepare(sc)
+    pushed = prepare({**sc, "disturbance": {"wrench": [3e4, 0.0], "start": 0.05}})
+    runs = simulate_batch([p.with_params(kp=k) for k in (150.0, 900.0)] + [pushed],
+                          record_every=3)
+    assert not runs[2].termination["completed"]  # a shorter run in the same batch
+    assert runs[2].data.shape[0] < runs[0].data.shape[0]
+    bad = runs[0].data.copy()
+    bad[5, runs[0].columns.index("tension_c2")] = np.nan
+    runs += [Run(runs[0].columns, bad, runs[0].metadata),
+             Run(runs[0].columns, runs[0].data[:1].copy(), runs[0].metadata)]
+    env = batch_metrics(runs, Layout(p.columns, p.robot))
+    dof, cables = p.robot.dof_names, p.robot.cable_names
+    names = {"ise": "ISE", "iae": "IAE", "itae": "ITAE", "mse": "MSE", "rmse": "RMSE",
+             "max_error": "max_abs"}
+    for j, r in enumerate(runs[:3]):
+        ref = np.stack([r[f"{d}_ref"] for d in dof], axis=1)
+        act = np.stack([r[d] for d in dof], axis=1)
+        m = tracking_metrics(r.t, ref, act, dof)
+        for ours, theirs in names.items():
+            assert env[ours][j] == pytest.approx(m["position"][theirs], rel=1e-12), ours
+            for d in dof:
+                assert env[f"{ours}.{d}"][j] == pytest.approx(m[theirs][d], rel=1e-12)
+        for d in dof:
+            assert env[f"final_error.{d}"][j] == pytest.approx(abs(m["final"][d]), rel=1e-12)
+        cmd = np.stack([r[f"cmd_{c}"] for c in cables], axis=1)
+        assert env["effort"][j] == pytest.approx(np.trapezoid((cmd**2).sum(axis=1), r.t),
+                                                 rel=1e-12)
+        for i, c in enumerate(cables):
+            assert env[f"effort.{c}"][j] == pytest.approx(np.trapezoid(cmd[:, i]**2, r.t),
+                                                          rel=1e-12)
+            assert env[f"min_tension.{c}"][j] == r[f"tension_{c}"].min()
+            assert env[f"max_tension.{c}"][j] == r[f"tension_{c}"].max()
+        assert env["completed"][j] == float(r.termination["completed"])
+    assert env["rmse"][1] < env["rmse"][0]  # the stiffer gain tracks better
+    for j in (3, 4):  # a non-finite value, a single row: no numbers, never a silent zero
+        assert np.isnan(env["rmse"][j]) and np.isnan(env["effort"][j])
+        assert np.isnan(env["min_tension.c1"][j]) and np.isnan(env["itae.x"][j])
