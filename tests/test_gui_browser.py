@@ -2,8 +2,10 @@
 
 The server runs as a subprocess on a free port (stopped at the end); every wait is bounded.
 Screenshots go to pytest's ``tmp_path`` (kept by pytest for the last runs). The update rate
-seen by the browser is measured (frames rendered by the time-plot chart) and written to
-``update_rate.json`` next to the screenshots: a figure, not an assertion.
+seen by the browser is measured (frames rendered by the time-plot chart), with what each
+frame costs there (websocket messages and bytes, main-thread script and task time from the
+DevTools protocol's ``Performance.getMetrics``) and the load average, and written to
+``update_rate.json`` next to the screenshots: figures, not assertions.
 """
 
 from __future__ import annotations
@@ -46,6 +48,37 @@ RATE_JS = """(ms) => new Promise(res => {
     res({updates: n, seconds: (performance.now() - t0) / 1000, first, last: stamp()});
   }, ms);
 })"""
+
+
+#: DevTools ``Performance.getMetrics`` durations (s) reported per frame
+METRICS = ("ScriptDuration", "TaskDuration", "LayoutDuration", "RecalcStyleDuration")
+
+
+def _metrics(cdp: object) -> dict[str, float]:
+    return {m["name"]: m["value"] for m in cdp.send("Performance.getMetrics")["metrics"]}
+
+
+def _measure(page: object, ms: int = 2000) -> dict[str, object]:
+    """Frames the plot rendered in ``ms``, and their cost in the browser (see the module
+    docstring)."""
+    received, sent = page.ws_frames  # type: ignore[attr-defined]  # see _open
+    cdp = page.context.new_cdp_session(page)
+    cdp.send("Performance.enable")
+    r0, b0, s0 = len(received), sum(received), len(sent)
+    m0 = _metrics(cdp)
+    rate = page.evaluate(RATE_JS, ms)
+    m1 = _metrics(cdp)
+    n = max(rate["updates"], 1)
+    rate["ws_messages_per_frame"] = round((len(received) - r0) / n, 3)
+    rate["ws_bytes_per_frame"] = round((sum(received) - b0) / n, 1)
+    rate["ws_acks_per_frame"] = round((len(sent) - s0) / n, 3)
+    stamps = [float(re.search(r"t = ([\d.]+) s", rate[k]).group(1)) for k in ("first", "last")]
+    rate["simulated_seconds"] = round(stamps[1] - stamps[0], 3)  # real time: about `seconds`
+    rate["per_frame"] = {f"{k}_ms": round(1000 * (m1[k] - m0[k]) / n, 3) for k in METRICS}
+    rate["main_thread_busy"] = round((m1["TaskDuration"] - m0["TaskDuration"])
+                                     / rate["seconds"], 3)
+    cdp.detach()
+    return rate
 
 
 def _free_port() -> int:
@@ -102,6 +135,15 @@ def browser() -> Iterator[object]:
 def _open(browser: object, url: str) -> object:
     page = browser.new_page(viewport={"width": 1280, "height": 800})
     page.set_default_timeout(WAIT)
+    received: list[int] = []
+    sent: list[int] = []
+
+    def on_ws(ws: object) -> None:  # the sizes of the websocket messages, both ways
+        ws.on("framereceived", lambda d: received.append(len(d)))
+        ws.on("framesent", lambda d: sent.append(len(d)))
+
+    page.on("websocket", on_ws)
+    page.ws_frames = (received, sent)
     page.goto(url)
     page.get_by_text("state: idle").wait_for()
     return page
@@ -139,12 +181,12 @@ def test_run_watch_stop_metrics_save(server: tuple[str, Path], browser: object,
     page.get_by_label("duration (s)", exact=True).fill("60")  # long: stopped by hand below
     page.screenshot(path=tmp_path / "1-setup.png")
     assert page.get_by_label("kp (1/s^2)").input_value() == "900"
-    plot = page.locator(".nicegui-echart").nth(1)  # error, tensions and lengths
+    plot = page.locator('[aria-label^="tracking error, cable tensions"]')
     before = plot.screenshot()
     page.get_by_role("button", name="Run", exact=True).click()
     page.get_by_text("state: running").wait_for()
     t1 = _wait_time_above(page, 0.2)
-    rate = page.evaluate(RATE_JS, 2000)
+    rate = _measure(page, 2000)
     t2 = _wait_time_above(page, t1)
     assert t2 > t1
     page.screenshot(path=tmp_path / "2-running.png")
@@ -215,3 +257,31 @@ def test_two_tabs_run_independently(server: tuple[str, Path], browser: object,
     a.screenshot(path=tmp_path / "tab-a.png")
     b.screenshot(path=tmp_path / "tab-b.png")
     ctx.close()
+
+
+def test_pulley_wraps_drawn_for_a_robot_with_pulleys(server: tuple[str, Path], browser: object,
+                                                     tmp_path: Path) -> None:
+    page = _open(browser, server[0])
+    _choose(page, "robot", "rehab1r2t")
+    page.get_by_text(re.compile(r"^grey circles: pulleys|.*grey circles: pulleys")).wait_for()
+    _choose(page, "speed", "as fast as possible")
+    page.get_by_label("duration (s)", exact=True).fill("0.5")
+    page.get_by_role("button", name="Run", exact=True).click()
+    page.get_by_text(re.compile(r"^Run completed at t = 0.5 s")).wait_for()
+    view = page.locator('[aria-label="2-D view of the robot"]')
+    # one pulley circle (1 cm radius, drawn to scale) and one wrap arc per cable, the arc
+    # ending where the cable line starts (the tangent point)
+    drawn = view.evaluate("""svg => {
+      const circles = [...svg.querySelectorAll('circle')].map(c => +c.getAttribute('r'));
+      const lines = [...svg.querySelectorAll('line[stroke-width="3"]')];
+      const arcs = [...svg.querySelectorAll('polyline[stroke-width="3"]')].map(
+        p => p.getAttribute('points').trim().split(' '));
+      const gap = arcs.map((a, i) => Math.hypot(+a[a.length - 1].split(',')[0]
+          - +lines[i].getAttribute('x1'), +a[a.length - 1].split(',')[1]
+          - +lines[i].getAttribute('y1')));
+      return {circles, arcs: arcs.map(a => a.length), gap};
+    }""")
+    assert len(drawn["circles"]) == 4 and all(r > 1 for r in drawn["circles"])
+    assert drawn["arcs"] == [12] * 4 and max(drawn["gap"]) < 0.2
+    view.screenshot(path=tmp_path / "pulleys.png")
+    page.close()

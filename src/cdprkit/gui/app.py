@@ -11,7 +11,6 @@ writers, :func:`~cdprkit.analysis.report.make_report`, :func:`~cdprkit.statics.w
 
 from __future__ import annotations
 
-import collections
 import os
 import time
 from dataclasses import dataclass, field
@@ -20,10 +19,12 @@ from pathlib import Path
 from typing import Any, get_args
 
 import numpy as np
-from nicegui import app, background_tasks, run, ui
+from nicegui import app, run, ui
 
 from ..errors import CdprError
+from ..kinematics.pulleys import pulley_wraps
 from . import forms, uploads, views
+from .live import LiveFrames, Robot2D
 from .session import DONE, FAILED, PAUSED, RUNNING, LiveRun
 
 SPEEDS = {0.25: "0.25× (slow motion)", 0.5: "0.5×", 1.0: "1× (real time)", 2.0: "2×",
@@ -35,8 +36,6 @@ _SECTIONS = (("plant", "Plant"), ("actuator", "Actuator (position servo)"),
              ("model_errors", "Model errors"), ("initial", "Initial state"),
              ("stop", "Divergence stop"))
 FILES_URL = "/files"
-#: page-label updates per second during a run (the charts update at the frame rate)
-LABEL_RATE = 4.0
 #: frames sent to the browser and not yet applied, at most
 IN_FLIGHT = 2
 
@@ -180,13 +179,27 @@ class Scene3D:
                                z=mid[2] + 0.7 * span, look_at_x=mid[0], look_at_y=mid[1],
                                look_at_z=mid[2], duration=0)
 
-    def update(self, pose: np.ndarray, tensions: np.ndarray, ref: np.ndarray,
-               act: np.ndarray) -> None:
+    def calls(self, pose: np.ndarray, tensions: np.ndarray, ref: np.ndarray,
+              act: np.ndarray) -> list[list[Any]]:
+        """Update the scene's objects to ``pose`` and return the scene method calls this
+        makes, for the frame message (the objects' state stays current on the server, so a
+        re-mounted scene shows the last frame)."""
+        calls: list[list[Any]] = []
+        self.scene._batched_calls = calls  # NiceGUI's own batching (ui.scene._batch_calls)
+        try:
+            self._update(pose, tensions, ref, act)
+        finally:
+            self.scene._batched_calls = None
+        return calls
+
+    def _update(self, pose: np.ndarray, tensions: np.ndarray, ref: np.ndarray,
+                act: np.ndarray) -> None:
         r = self.robot
-        B = views.attachment_points(r, pose)
+        w = pulley_wraps(r, pose)
+        B = w.attachment
         colours = views.tension_colours(tensions, r.t_min, r.t_max)
-        for line, a, b, col in zip(self.cables, np.asarray(r.anchors), B, colours,
-                                   strict=True):
+        # each cable from where it leaves its pulley (the anchor for a point exit)
+        for line, a, b, col in zip(self.cables, w.tangent, B, colours, strict=True):
             d = a - b
             L = float(np.linalg.norm(d)) or 1e-9
             x = d / L
@@ -213,13 +226,11 @@ class SimPage:
         self.live: LiveRun | None = None
         self.finished: LiveRun | None = None
         self.robot: Any = None
-        self.view2d: Any = None
+        self.view2d: Robot2D | None = None
         self.view3d: Scene3D | None = None
         self.shown_rows = 0
-        self.frames: collections.deque[float] = collections.deque(maxlen=240)
-        self._inflight = 0
-        self._full_sent = False
-        self._label_at = 0.0
+        self.sampler = views.RowSampler()
+        self._cols: dict[str, list[int]] = {}
         self.robot_options = {n: n for n in library_names()}
         self.traj_models = trajectory_models()
         self.scenario_fields = forms.form_fields(
@@ -330,18 +341,19 @@ class SimPage:
             self.speed = ui.select(SPEEDS, value=1.0, label="speed").style("width:190px") \
                 .mark("speed").props('dense aria-label="speed"')
         self.b_run.page = self  # type: ignore[attr-defined]  # how tests find this tab's page
-        with ui.row().classes("items-center gap-6 text-sm"):
+        status = ui.row().classes("items-center gap-6 text-sm")
+        with status:
             self.l_state = ui.label("state: idle").mark("state")
-            self.l_time = ui.label("simulated time: 0.000 s").mark("sim-time")
-            self.l_rate = ui.label("updates: 0.0 /s").mark("update-rate")
-            self.l_real = ui.label("").mark("realtime")
         self.l_error = ui.label().classes("text-negative text-sm").mark("run-error")
         with ui.row().classes("w-full no-wrap gap-2"):
             self.view_box = ui.column().classes("gap-0").style("width:44%;min-width:300px")
             with ui.column().classes("gap-0 grow").style("min-width:0"):
-                self.plots = ui.echart({}).style("height:460px").classes("w-full") \
-                    .mark("plots").props('aria-label="tracking error, cable tensions and '
-                                         'cable lengths against time"')
+                self.plots = ui.echart({}, renderer="canvas").style("height:460px") \
+                    .classes("w-full").mark("plots") \
+                    .props('aria-label="tracking error, cable tensions and cable lengths '
+                           'against time"')
+        with status:  # simulated time, update rate, wall time: written by the browser
+            self.live_frames = LiveFrames(self.plots).classes("flex gap-6").mark("live")
         self.results = ui.column().classes("w-full gap-1").mark("results")
         self._buttons()
 
@@ -721,10 +733,8 @@ class SimPage:
                             allow_python=self.config.allow_python)
         self.finished = None
         self.saved_dir = None
-        self.shown_rows = 0
-        self._rows = None
         self.results.clear()
-        self._full_sent = False
+        self._reset_frames()
         self.t_start = time.perf_counter()
         self.live.start()
         self._buttons()
@@ -750,10 +760,7 @@ class SimPage:
             self.live.join(5.0)
         self.live = self.finished = None
         self.saved_dir = None
-        self.shown_rows = 0
-        self._rows = None
         self.results.clear()
-        self.l_time.text = "simulated time: 0.000 s"
         self.l_state.text = "state: idle"
         self.l_error.text = ""
         self._make_view(self.robot)
@@ -769,41 +776,45 @@ class SimPage:
 
     # ------------------------------------------------------------------------------ views
     def _make_view(self, robot: Any) -> None:
-        self._full_sent = False
         self.view_box.clear()
         self.view2d = self.view3d = None
         with self.view_box:
             if robot.motion.is_planar:
-                self.view2d = ui.echart(views.robot2d_option(robot, robot.home_pose, None,
-                                                             None, None)) \
+                self.view2d = Robot2D(views.robot2d_geometry(robot)) \
                     .style("height:420px").classes("w-full").mark("robot-view")
-                self.view2d.props('aria-label="2-D view of the robot"')
+                self.view2d.props('aria-label="2-D view of the robot" role="img"')
+                self.view2d.keep(views.robot2d_state(robot, robot.home_pose, None), [])
             else:
                 self.view3d = Scene3D(robot)
                 self.view3d.scene.mark("robot-view")
             ui.label("cables: blue = t_min, red = t_max, grey = slack; dashed green: "
-                     "reference, orange: actual").classes("text-xs")
+                     "reference, orange: actual" + ("; grey circles: pulleys, the cable "
+                                                    "wrap drawn on them"
+                                                    if robot.has_pulleys else "")) \
+                .classes("text-xs")
+        self.live_frames.target(self.view2d, self.view3d.scene if self.view3d else None)
         self.plots.options.clear()
         self.plots.update()
+        self._reset_frames()
+
+    def _reset_frames(self) -> None:
+        """Start the live views afresh (a new run or robot): no rows shown yet."""
+        self.shown_rows = 0
+        self.sampler = views.RowSampler()
+        self._fresh = True
+        self._state_shown = ""
+        self.live_frames.send({"reset": True, "time": 0.0, "wall": None})
 
     def _tick(self) -> None:
-        """One frame: new rows -> robot view, plots (and, less often, the labels). At most
-        :data:`IN_FLIGHT` frames are on their way to the browser: a slow browser gets fewer
-        frames, never a backlog."""
+        """One frame: new rows -> robot view, plots and status. At most :data:`IN_FLIGHT`
+        frames are on their way to the browser: a slow browser gets fewer frames, never a
+        backlog."""
         live = self.live
-        if live is None or self._inflight >= IN_FLIGHT:
+        if live is None:
+            return
+        if self.live_frames.in_flight >= IN_FLIGHT and not _simulated_user():
             return
         self._frame(live)
-
-    async def _acked(self) -> None:
-        """Wait until the browser has applied the frames sent so far (its answer to a
-        chart call queued behind them)."""
-        try:
-            await self.plots.run_chart_method("getWidth", timeout=2.0)
-        except TimeoutError:
-            pass
-        finally:
-            self._inflight -= 1
 
     def _frame(self, live: LiveRun) -> None:
         if live.state == FAILED:
@@ -813,68 +824,100 @@ class SimPage:
             self._buttons()
             return
         n = live.n_rows
-        now = time.perf_counter()
+        if live.state != self._state_shown:  # a page label: only when it changes
+            self._state_shown = live.state
+            self.l_state.text = f"state: {live.state}"
         if n > self.shown_rows and live.columns:
-            self.frames.append(now)
-            while self.frames and now - self.frames[0] > 1.0:
-                self.frames.popleft()
-            self._draw(live)
+            self._draw(live, n)
             self.shown_rows = n
-            if not _simulated_user():  # the tests' simulated user has no browser to answer
-                self._inflight += 1
-                background_tasks.create(self._acked(), name="cdpr-gui-frame-ack")
-        # the labels are page (Vue) elements: a change re-renders the page, so they follow at
-        # LABEL_RATE; the charts carry the simulated time in every frame
         done = live.state == DONE and live.n_rows == self.shown_rows
-        if done or now - self._label_at >= 1.0 / LABEL_RATE:
-            self._label_at = now
-            self._labels(live, now)
         if done:
-            if self._rows is not None:
-                self._draw(live, final=True)
+            if self.shown_rows:
+                self._keep_final(live)
             self.finished, self.live = live, None
             reason = live.run.termination.get("reason", "") if live.run is not None else ""
             self.l_state.text = f"state: {'stopped' if reason == 'interrupted' else reason}"
             self._buttons()
             self._show_results()
 
-    def _labels(self, live: LiveRun, now: float) -> None:
-        self.l_state.text = f"state: {live.state}"
-        self.l_time.text = f"simulated time: {live.sim_time:.3f} s"
-        self.l_rate.text = f"updates: {len(self.frames):.0f} /s"
-        self.l_real.text = f"wall time: {now - self.t_start:.2f} s"
-
-    def _draw(self, live: LiveRun, final: bool = False) -> None:
-        new = live.rows_since(0 if self._rows is None else self._rows.shape[0])
-        self._rows = new if self._rows is None else np.concatenate([self._rows, new])
-        D, cols, r = self._rows, live.columns, live.robot
-        idx = views.decimate(D.shape[0])
-        t = D[idx, 0]
-        last = D[-1]
-        stamp = f"t = {last[0]:.3f} s · {len(self.frames)} frames/s"
+    def _columns(self, live: LiveRun) -> dict[str, list[int]]:
+        """Column indices of the plotted quantities (per run)."""
+        r, ci = live.robot, {c: i for i, c in enumerate(live.columns)}
         dof = list(r.dof_names)
-        ci = {c: i for i, c in enumerate(cols)}
-        pose = np.array([last[ci[d]] for d in dof])
-        ten_cols = [ci[f"tension_{c}"] for c in r.cable_names]
-        len_cols = [ci[f"length_{c}"] for c in r.cable_names]
         npos = r.motion.n_position
-        ref_cols = [ci[f"{d}_ref"] for d in dof[:npos]]
-        act_cols = [ci[d] for d in dof[:npos]]
-        ref = D[idx][:, ref_cols]
-        act = D[idx][:, act_cols]
-        full = final or not self._full_sent
-        self._full_sent = True
+        return {"pose": [ci[d] for d in dof], "ref": [ci[f"{d}_ref"] for d in dof],
+                "tension": [ci[f"tension_{c}"] for c in r.cable_names],
+                "length": [ci[f"length_{c}"] for c in r.cable_names],
+                "trace": [ci[f"{d}_ref"] for d in dof[:npos]] + [ci[d] for d in dof[:npos]]}
+
+    def _plot_rows(self, D: np.ndarray) -> np.ndarray:
+        """Rows ``[t, e..., tensions..., lengths...]`` of the time plots."""
+        c = self._cols
+        return np.column_stack([D[:, 0], D[:, c["pose"]] - D[:, c["ref"]],
+                                D[:, c["tension"]], D[:, c["length"]]])
+
+    def _panels(self, live: LiveRun, P: np.ndarray) -> list[tuple[str, str, np.ndarray,
+                                                                   list[str]]]:
+        r = live.robot
+        dof, cables = list(r.dof_names), list(r.cable_names)
+        k = len(dof)
+        m = len(cables)
+        return [("tracking error e = actual − reference", "m, rad", P[:, 1:1 + k],
+                 [f"e_{d}" for d in dof]),
+                ("cable tensions", "N", P[:, 1 + k:1 + k + m], cables),
+                ("cable lengths", "m", P[:, 1 + k + m:], cables)]
+
+    def _draw(self, live: LiveRun, n: int) -> None:
+        """Send one frame: the rows new since the last one (sampled by :attr:`sampler`),
+        the latest row, the robot's state."""
+        if self._fresh:
+            self._cols = self._columns(live)
+            empty = self._plot_rows(np.zeros((0, len(live.columns))))
+            self.plots.options.clear()
+            self.plots.options.update(views.time_panels_option(empty[:, 0], "",
+                                                               self._panels(live, empty)))
+            self.plots.update()
+        idx, thin = self.sampler.take(n)
+        start = min(int(idx[0]), self.shown_rows) if len(idx) else self.shown_rows
+        D = live.rows_since(start)[:n - start]
+        sel, last = D[idx - start], D[-1]
+        t = float(last[0])
+        stamp = f"t = {t:.3f} s"
+        c = self._cols
+        titles = [p[0] for p in self._panels(live, self._plot_rows(sel[:0]))]
+        titles[-1] += f"   [{stamp}]"
+        pose, ten = last[c["pose"]], last[c["tension"]]
+        msg: dict[str, Any] = {
+            "reset": self._fresh, "thin": thin, "time": t,
+            "wall": time.perf_counter() - self.t_start,
+            "rows": views._r(self._plot_rows(sel)), "tip": views._r(self._plot_rows(last[None])[0]),
+            "titles": titles}
+        self._fresh = False
+        npos = live.robot.motion.n_position
         if self.view2d is not None:
-            _push(self.view2d, views.robot2d_option(r, pose, last[ten_cols], ref, act, stamp),
-                  final, full)
+            msg["robot"] = views.robot2d_state(live.robot, pose, ten, stamp)
+            msg["trace"] = views._r(sel[:, c["trace"]])
+            msg["trace_tip"] = views._r(last[c["trace"]])
         elif self.view3d is not None:
-            self.view3d.update(pose, last[ten_cols], ref, act)
-        err = D[idx][:, [ci[d] for d in dof]] - D[idx][:, [ci[f"{d}_ref"] for d in dof]]
-        cables = list(r.cable_names)
-        _push(self.plots, views.time_panels_option(t, stamp, [
-            ("tracking error e = actual − reference", "m, rad", err, [f"e_{d}" for d in dof]),
-            ("cable tensions", "N", D[idx][:, ten_cols], cables),
-            ("cable lengths", "m", D[idx][:, len_cols], cables)]), final, full)
+            T = live.rows_since(0)[views.decimate(n)][:, c["trace"]]
+            msg["scene"] = self.view3d.calls(pose, ten, T[:, :npos], T[:, npos:])
+        self.live_frames.send(msg)
+
+    def _keep_final(self, live: LiveRun) -> None:
+        """Store the final frame in the elements' state (a re-mounted view shows it)."""
+        D = live.rows_since(0)
+        idx = views.decimate(D.shape[0])
+        P = self._plot_rows(D[idx])
+        c, last = self._cols, D[-1]
+        stamp = f"t = {last[0]:.3f} s"
+        self.plots.options.clear()
+        self.plots.options.update(views.time_panels_option(P[:, 0], stamp,
+                                                           self._panels(live, P)))
+        self.plots.update()
+        if self.view2d is not None:
+            self.view2d.keep(views.robot2d_state(live.robot, last[c["pose"]],
+                                                 last[c["tension"]], stamp),
+                             views._r(D[idx][:, c["trace"]]))
 
     # ------------------------------------------------------------------------------ results
     def metrics(self) -> dict[str, Any]:
@@ -1093,19 +1136,6 @@ class SimPage:
                 ui.markdown(p).classes("text-sm")
             ui.link("open the study report", _url(self.config, paths["report"]),
                     new_tab=True).mark("study-report")
-
-
-def _push(chart: Any, option: dict[str, Any], keep: bool = False, full: bool = True) -> None:
-    """Send ``option`` (or, unless ``full``, only what changes between frames) to the chart's
-    ``setOption`` directly: no reactive copy of the data in the page's Vue state, which is
-    what keeps 30 frames/s cheap. With ``keep`` also store it as the chart's options (so a
-    re-rendered chart shows the final frame)."""
-    if keep:
-        chart.options.clear()
-        chart.options.update(option)
-        chart.update()
-    else:
-        chart.run_chart_method("setOption", option if full else views.frame_delta(option))
 
 
 def _mount_files(config: GuiConfig) -> None:

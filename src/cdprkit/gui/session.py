@@ -136,17 +136,23 @@ class LiveRun:
 
     # --------------------------------------------------------------------------- data
     def rows_since(self, start: int) -> np.ndarray:
-        """The recorded rows from index ``start`` on, (k, len(columns))."""
+        """The recorded rows from index ``start`` on, (k, len(columns)); only the chunks
+        that hold them are copied (a live frame asks for the last few)."""
         with self._lock:
             parts, n = list(self._parts), self._rows
         if start >= n or not parts:
             return np.zeros((0, len(self.columns)))
-        data = np.concatenate(parts) if len(parts) > 1 else parts[0]
-        if len(parts) > 1:
-            with self._lock:  # keep one array, so the next call concatenates less
+        first, k = n, len(parts)
+        while k > 0 and first > start:  # walk back over the chunks from the newest
+            k -= 1
+            first -= parts[k].shape[0]
+        tail = parts[k:]
+        data = np.concatenate(tail) if len(tail) > 1 else tail[0]
+        if len(parts) > 64 and k == 0:  # a whole-history read: keep it as one chunk
+            with self._lock:
                 if len(self._parts) == len(parts):
                     self._parts = [data]
-        return data[start:n]
+        return data[start - first:]
 
     @property
     def n_rows(self) -> int:

@@ -12,10 +12,11 @@ from typing import Any
 
 import numpy as np
 
+from ..kinematics.pulleys import pulley_wraps
 from ..kinematics.rotations import rot_zyx
 
-#: at most this many points per plotted series (the page stays light at 30 frames/s)
-MAX_POINTS = 150
+#: at most this many points per plotted series: about the plots' width in pixels
+MAX_POINTS = 512
 
 _EDGELESS = {"showMinLabel": False, "showMaxLabel": False}
 _COLD = np.array([49, 130, 189])  # t_min
@@ -66,79 +67,72 @@ def _r(a: np.ndarray, digits: int = 5) -> list[Any]:
     return np.round(np.asarray(a, float), digits).tolist()
 
 
-def _pairs(x: np.ndarray, y: np.ndarray) -> list[list[float]]:
-    return _r(np.stack([x, y], axis=1))
-
-
-def robot2d_option(robot: Any, pose: np.ndarray | None, tensions: np.ndarray | None,
-                   ref_xy: np.ndarray | None, act_xy: np.ndarray | None,
-                   stamp: str = "") -> dict[str, Any]:
-    """ECharts option of a planar robot: frame, anchors, cables coloured by tension,
-    platform, reference and actual traces (x right, y up, metres, equal scales), with
-    ``stamp`` (the simulated time) as the title."""
+def robot2d_geometry(robot: Any) -> dict[str, Any]:
+    """The static part of the 2-D view of a planar robot (metres): the square shown
+    ``(x0, y0, span)`` (equal scales, 10 % margin), the frame outline, the anchors, and one
+    entry per cable in ``pulleys`` when the robot has pulleys."""
     A = np.asarray(robot.anchors)[:, :2]
     lo, hi = A.min(axis=0), A.max(axis=0)
     span = float(max(hi - lo)) * 1.1 or 1.0
-    mid = 0.5 * (lo + hi)
-    x0, y0 = mid - span / 2
+    x0, y0 = 0.5 * (lo + hi) - span / 2
     frame = [[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]], [lo[0], lo[1]]]
-    series: list[dict[str, Any]] = [
-        {"name": "frame", "type": "line", "data": _r(frame), "symbol": "none",
-         "lineStyle": {"color": "#555", "type": "dashed", "width": 1}, "silent": True},
-        {"name": "anchors", "type": "scatter", "data": _r(A), "symbol": "rect",
-         "symbolSize": 9, "itemStyle": {"color": "#333"}},
-    ]
-    # the traces are always there (maybe empty), so every frame has the same series indices
-    ref_xy = np.zeros((0, 2)) if ref_xy is None else ref_xy
-    act_xy = np.zeros((0, 2)) if act_xy is None else act_xy
-    series.append({"name": "reference", "type": "line", "data": _r(ref_xy), "symbol": "none",
-                   "lineStyle": {"color": "#2ca02c", "type": "dashed"},
-                   "itemStyle": {"color": "#2ca02c"}})
-    series.append({"name": "actual", "type": "line", "data": _r(act_xy), "symbol": "none",
-                   "lineStyle": {"color": "#ff7f0e"}, "itemStyle": {"color": "#ff7f0e"}})
-    if pose is not None:
-        B = attachment_points(robot, pose)[:, :2]
-        colours = (tension_colours(tensions, robot.t_min, robot.t_max)
-                   if tensions is not None else ["#777"] * len(B))
-        for i, (a, b) in enumerate(zip(A, B, strict=True)):
-            series.append({"name": robot.cable_names[i], "type": "line",
-                           "data": _r([a, b]), "symbol": "none",
-                           "lineStyle": {"color": colours[i], "width": 3}})
-        c = B.mean(axis=0)
-        order = np.argsort(np.arctan2(B[:, 1] - c[1], B[:, 0] - c[0]))
-        poly = B[np.r_[order, order[:1]]]
-        series.append({"name": "platform", "type": "line", "data": _r(poly),
-                       "symbol": "circle", "symbolSize": 4,
-                       "lineStyle": {"color": "#111", "width": 2},
-                       "areaStyle": None})
-    return {
-        "animation": False,
-        "title": {"text": stamp, "left": 0, "top": 0, "textStyle": {"fontSize": 13}},
-        "grid": {"left": 48, "right": 12, "top": 28, "bottom": 36},
-        "legend": {"data": ["reference", "actual"], "top": 0, "right": 0},
-        "xAxis": {"type": "value", "min": round(float(x0), 4),
-                  "max": round(float(x0 + span), 4), "name": "x (m)",
-                  "nameLocation": "middle", "nameGap": 22, "axisLabel": _EDGELESS},
-        "yAxis": {"type": "value", "min": round(float(y0), 4),
-                  "max": round(float(y0 + span), 4), "name": "y (m)",
-                  "axisLabel": _EDGELESS},
-        "series": series,
-    }
+    return {"x0": round(float(x0), 6), "y0": round(float(y0), 6), "span": round(span, 6),
+            "frame": _r(frame), "anchors": _r(A), "names": list(robot.cable_names),
+            "pulleys": list(robot.cable_names) if robot.has_pulleys else []}
 
 
-def frame_delta(option: dict[str, Any]) -> dict[str, Any]:
-    """The part of a full option that changes from frame to frame: series data and colours,
-    the dataset, the time-axis ends (ECharts merges it into the option already shown)."""
-    out: dict[str, Any] = {}
-    if "dataset" in option:
-        out["dataset"] = option["dataset"]
-        out["xAxis"] = [{"max": x["max"]} for x in option["xAxis"]]
-        out["title"] = [{"text": t["text"]} for t in option["title"]]
-    else:
-        out["series"] = [{k: s[k] for k in ("data", "lineStyle") if k in s}
-                         for s in option["series"]]
-        out["title"] = {"text": option["title"]["text"]}
+def robot2d_state(robot: Any, pose: np.ndarray, tensions: np.ndarray | None,
+                  title: str = "", arc_points: int = 12) -> dict[str, Any]:
+    """What changes in the 2-D view from frame to frame (metres): each cable from where it
+    leaves its pulley (the tangent point, the anchor for a point exit) to its attachment,
+    coloured by tension; the wrap arcs and pulley circles ``(x, y, r)`` of a robot with
+    pulleys (:func:`cdprkit.kinematics.pulleys.pulley_wraps`); the platform outline."""
+    w = pulley_wraps(robot, pose)
+    B = w.attachment[:, :2]
+    colours = (tension_colours(tensions, robot.t_min, robot.t_max)
+               if tensions is not None else ["#777"] * len(B))
+    c = B.mean(axis=0)
+    order = np.argsort(np.arctan2(B[:, 1] - c[1], B[:, 0] - c[0]))
+    out: dict[str, Any] = {"title": title, "colours": colours,
+                           "cables": _r(np.hstack([w.tangent[:, :2], B])),
+                           "platform": _r(B[order]), "arcs": None, "centres": None}
+    if robot.has_pulleys:
+        out["arcs"] = _r(w.arcs(arc_points)[..., :2])
+        out["centres"] = _r(np.column_stack([w.centre[:, :2], w.radius]))
     return out
+
+
+class RowSampler:
+    """Which recorded rows the live plots get, so that they never hold more than
+    ``max_points`` points (about the plot's width in pixels) and every frame sends only the
+    new ones.
+
+    The rows shown are those with index ``k * stride``; when there would be more than
+    ``max_points`` the stride doubles and the rows already shown are thinned to every other
+    one (``thin``), which keeps them on the new grid. Explicit state, no drawing.
+    """
+
+    def __init__(self, max_points: int = MAX_POINTS) -> None:
+        self.max_points = max_points
+        self.stride = 1
+        self.next_row = 0
+        self.count = 0
+
+    def take(self, n_rows: int) -> tuple[np.ndarray, bool]:
+        """Indices of the new rows to show among the first ``n_rows``, and whether the
+        rows shown so far are to be thinned to every other one first."""
+        thin = False
+        while self.count + max(0, -(-(n_rows - self.next_row) // self.stride)) > \
+                self.max_points:
+            thin = True
+            self.count = (self.count + 1) // 2
+            self.stride *= 2
+            self.next_row = self.count * self.stride
+        idx = np.arange(self.next_row, n_rows, self.stride)
+        self.count += len(idx)
+        if len(idx):
+            self.next_row = int(idx[-1]) + self.stride
+        return idx, thin
 
 
 def time_panels_option(t: np.ndarray, stamp: str,
@@ -167,7 +161,8 @@ def time_panels_option(t: np.ndarray, stamp: str,
                    "nameGap": 8})
         for k, n in enumerate(names):
             series.append({"name": n, "type": "line", "symbol": "none", "xAxisIndex": i,
-                           "yAxisIndex": i, "encode": {"x": 0, "y": j + k}})
+                           "yAxisIndex": i, "encode": {"x": 0, "y": j + k},
+                           "sampling": "lttb", "animation": False})
         cols += [Y[:, k] for k in range(Y.shape[1])]
         j += Y.shape[1]
     legend = list(dict.fromkeys(s["name"] for s in series))

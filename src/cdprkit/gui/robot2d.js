@@ -1,0 +1,104 @@
+// The 2-D robot view (cdprkit.gui.live.Robot2D): a static SVG (axes, frame, anchors) built
+// once, and per frame a handful of attribute changes (cables, pulley wraps, platform,
+// traces). Coordinates in metres come from the server (cdprkit.gui.views); y points up.
+const NS = "http://www.w3.org/2000/svg";
+const W = 420, H = 420, L = 58, T = 30, S = Math.min(W - L - 14, H - T - 44);
+
+export default {
+  template: `<svg :viewBox="'0 0 ' + w + ' ' + h" preserveAspectRatio="xMidYMid meet"
+    style="width:100%;height:100%;font:13px sans-serif;background:#fff"></svg>`,
+  props: { geometry: Object, final: Object },
+  data() {
+    return { w: W, h: H };
+  },
+  mounted() {
+    this.build();
+    if (this.final) this.draw(this.final.state, this.final.trace);
+  },
+  methods: {
+    X(x) {
+      return (L + ((x - this.geometry.x0) / this.geometry.span) * S).toFixed(1);
+    },
+    Y(y) {
+      return (T + (1 - (y - this.geometry.y0) / this.geometry.span) * S).toFixed(1);
+    },
+    el(tag, attrs, parent) {
+      const e = document.createElementNS(NS, tag);
+      for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, v);
+      (parent || this.$el).appendChild(e);
+      return e;
+    },
+    pts(list) {
+      return list.map((p) => this.X(p[0]) + "," + this.Y(p[1])).join(" ");
+    },
+    build() {
+      const g = this.geometry;
+      this.$el.replaceChildren();
+      this.el("rect", { x: L, y: T, width: S, height: S, fill: "none", stroke: "#bbb" });
+      for (let k = 0; k <= 4; k++) {
+        const v = g.x0 + (g.span * k) / 4, w = g.y0 + (g.span * k) / 4;
+        this.el("line", { x1: this.X(v), x2: this.X(v), y1: T + S, y2: T + S + 4, stroke: "#888" });
+        this.el("text", { x: this.X(v), y: T + S + 16, "text-anchor": "middle", fill: "#444" })
+          .textContent = v.toFixed(2);
+        this.el("line", { x1: L - 4, x2: L, y1: this.Y(w), y2: this.Y(w), stroke: "#888" });
+        this.el("text", { x: L - 6, y: +this.Y(w) + 4, "text-anchor": "end", fill: "#444" })
+          .textContent = w.toFixed(2);
+      }
+      this.el("text", { x: L + S / 2, y: T + S + 32, "text-anchor": "middle" }).textContent = "x (m)";
+      this.el("text", { x: 12, y: T + S / 2, transform: `rotate(-90 12 ${T + S / 2})`,
+        "text-anchor": "middle" }).textContent = "y (m)";
+      this.el("polyline", { points: this.pts(g.frame), fill: "none", stroke: "#555",
+        "stroke-dasharray": "4 3" });
+      this.title = this.el("text", { x: 4, y: 16, "font-size": 14 });
+      this.el("text", { x: W - 4, y: 16, "text-anchor": "end", fill: "#2ca02c" }).textContent =
+        "- - reference";
+      this.el("text", { x: W - 96, y: 16, "text-anchor": "end", fill: "#ff7f0e" }).textContent =
+        "— actual";
+      const line = { fill: "none", "stroke-linejoin": "round" };
+      this.ref = this.el("polyline", { ...line, stroke: "#2ca02c", "stroke-dasharray": "5 3",
+        "stroke-width": 1.5 });
+      this.act = this.el("polyline", { ...line, stroke: "#ff7f0e", "stroke-width": 1.5 });
+      this.pulleys = (g.pulleys || []).map(() =>
+        this.el("circle", { r: 0, fill: "none", stroke: "#999", "stroke-width": 1 }));
+      this.arcs = (g.pulleys || []).map(() =>
+        this.el("polyline", { ...line, "stroke-width": 3, "stroke-linecap": "round" }));
+      this.cables = g.anchors.map(() => this.el("line", { "stroke-width": 3 }));
+      for (const a of g.anchors) {
+        this.el("rect", { x: +this.X(a[0]) - 4.5, y: +this.Y(a[1]) - 4.5, width: 9, height: 9,
+          fill: "#333" });
+      }
+      this.platform = this.el("polygon", { fill: "rgba(17,17,17,0.15)", stroke: "#111",
+        "stroke-width": 2 });
+      this.S = S / g.span;
+    },
+    draw(state, trace) {
+      if (!this.cables) return;
+      this.title.textContent = state.title || "";
+      state.cables.forEach((c, i) => {
+        const e = this.cables[i];
+        e.setAttribute("x1", this.X(c[0]));
+        e.setAttribute("y1", this.Y(c[1]));
+        e.setAttribute("x2", this.X(c[2]));
+        e.setAttribute("y2", this.Y(c[3]));
+        e.setAttribute("stroke", state.colours[i]);
+      });
+      if (state.arcs) {
+        state.arcs.forEach((a, i) => {
+          this.arcs[i].setAttribute("points", this.pts(a));
+          this.arcs[i].setAttribute("stroke", state.colours[i]);
+        });
+        state.centres.forEach((c, i) => {
+          const e = this.pulleys[i];
+          e.setAttribute("cx", this.X(c[0]));
+          e.setAttribute("cy", this.Y(c[1]));
+          e.setAttribute("r", (c[2] * this.S).toFixed(2));
+        });
+      }
+      this.platform.setAttribute("points", this.pts(state.platform));
+      if (trace) {
+        this.ref.setAttribute("points", this.pts(trace));
+        this.act.setAttribute("points", this.pts(trace.map((r) => [r[2], r[3]])));
+      }
+    },
+  },
+};
