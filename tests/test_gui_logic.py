@@ -11,6 +11,7 @@ import time
 from pathlib import Path
 
 import httpx
+import numpy as np
 import pytest
 import yaml
 
@@ -61,6 +62,39 @@ def test_units_and_kinds_are_read_from_the_schema() -> None:
     assert sc["sensors.noise.pose"].kind == "number"
 
 
+def _form_models() -> dict[str, type]:
+    from cdprkit.sim.scenario import Scenario
+
+    out: dict[str, type] = {f"controller {n}": controller_class(n).config_cls
+                            for n in known_controllers()}
+    out.update({f"trajectory {n}": cls for n, cls in trajectory_models().items()})
+    out["scenario"] = Scenario
+    return out
+
+
+def test_every_numeric_field_shows_a_unit_or_is_declared_dimensionless() -> None:
+    skip = ("type", "schema_version", "robot", "controller", "trajectory")  # as the page
+    seen = 0
+    for model, cls in _form_models().items():
+        for f in forms.form_fields(cls, skip=skip):
+            if f.kind not in forms.NUMERIC:
+                continue
+            seen += 1
+            assert f.unit, f"{model}: {f.name} shows no unit and is not declared dimensionless"
+            shown = forms.DIMENSIONLESS if f.unit == "1" else f.unit
+            assert f.label.endswith(f"({shown})"), (model, f.label)
+    assert seen > 100
+    # the units live in the schemas (json_schema_extra), not in the GUI
+    smc = controller_class("smc").config_cls.model_json_schema()["properties"]
+    assert smc["c1"]["unit"] == "1" and smc["q"]["unit"] == "m/s, rad/s"
+    by = {f.name: f for f in forms.form_fields(_form_models()["scenario"])}
+    assert by["model_errors.mass_scale"].label == "mass scale (–)"
+    assert by["sensors.noise.pose_rate"].unit == "m/s, rad/s"  # "m/s or rad/s, per ..."
+    assert by["disturbance.wrench"].unit == "N, N m"  # "... one value per DOF (N, N m)."
+    assert by["actuator.ki"].unit == "N m/(rad s)"
+    assert by["sensors.provide"].kind == "text"  # a list of names, not of numbers
+
+
 def test_invalid_gain_is_refused_with_its_field_name() -> None:
     cls = controller_class("cartesian_pd").config_cls
     fields = forms.form_fields(cls)
@@ -83,6 +117,49 @@ def test_trajectory_models_cover_every_shape() -> None:
     from cdprkit.trajectory.spec import SHAPES
 
     assert set(trajectory_models()) == set(SHAPES)
+
+
+# ------------------------------------------------------------------------------- views
+def test_row_sampler_sends_only_new_rows_and_keeps_a_regular_grid() -> None:
+    from cdprkit.gui.views import RowSampler
+
+    sm = RowSampler(max_points=16)
+    shown: list[int] = []
+    n = 0
+    for step in [5, 3, 7, 1, 40, 2, 9, 100, 33, 300]:
+        n += step
+        idx, halvings = sm.take(n)
+        for _ in range(halvings):  # the browser keeps every other row shown so far
+            shown = shown[::2]
+        assert np.all(idx > (shown[-1] if shown else -1)) and np.all(idx < n)
+        shown += idx.tolist()
+        assert len(shown) <= 16 and len(shown) == sm.count
+        assert np.all(np.diff(shown) == sm.stride)  # one grid: rows k * stride
+        assert shown[0] == 0 and n - 1 - shown[-1] < sm.stride
+    assert sm.stride > 1
+
+
+def test_robot_view_draws_cables_from_the_pulley_tangent_points() -> None:
+    from cdprkit.gui import views
+    from cdprkit.kinematics.pulleys import pulley_wraps
+    from cdprkit.model import load_robot
+
+    r = load_robot("rehab1r2t")
+    pose = np.array([0.1, -0.05, 0.01])
+    st = views.robot2d_state(r, pose, np.full(4, 10.0), "t = 0 s", arc_points=8)
+    w = pulley_wraps(r, pose)
+    cables = np.array(st["cables"])
+    np.testing.assert_allclose(cables[:, :2], w.tangent[:, :2], atol=1e-5)
+    np.testing.assert_allclose(cables[:, 2:], w.attachment[:, :2], atol=1e-5)
+    arcs = np.array(st["arcs"])
+    assert arcs.shape == (4, 8, 2)
+    np.testing.assert_allclose(arcs[:, -1], cables[:, :2], atol=1e-5)  # arc ends at C
+    np.testing.assert_allclose(arcs[:, 0], np.asarray(r.anchors)[:, :2], atol=1e-5)
+    assert np.array(st["centres"])[:, 2].tolist() == [0.01] * 4
+    point = views.robot2d_state(load_robot("planar4"), np.zeros(2), None)
+    assert point["arcs"] is None and point["centres"] is None  # no pulleys, no wraps
+    geo = views.robot2d_geometry(r)
+    assert len(geo["pulleys"]) == 4 and geo["span"] > 0.94
 
 
 # ------------------------------------------------------------------------------- uploads

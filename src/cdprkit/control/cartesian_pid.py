@@ -64,9 +64,9 @@ class CartesianPIDConfig(ControllerConfig):
     feedforward: bool = True
     winch: bool = True
     anti_windup: Literal["clamping", "back_calculation"] = "clamping"
-    i_limit: float | list[float] | None = None
-    a_limit: float | list[float] | None = None
-    tracking_time: float | None = Field(None, gt=0)
+    i_limit: float | list[float] | None = Field(None, json_schema_extra={"unit": "m/s^2, rad/s^2"})
+    a_limit: float | list[float] | None = Field(None, json_schema_extra={"unit": "m/s^2, rad/s^2"})
+    tracking_time: float | None = Field(None, gt=0, json_schema_extra={"unit": "s"})
 
 
 @njit(cache=True, error_model="numpy")

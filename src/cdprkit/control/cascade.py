@@ -37,6 +37,7 @@ from typing import Literal
 
 import numpy as np
 from numba import njit
+from pydantic import Field
 
 from .._views import view2d
 from ..statics._kernels import gravity_wrench_into, icf_workspace_size
@@ -160,12 +161,12 @@ class CascadeConfig(ControllerConfig):
     kp: float | list[float] = 400.0
     kv: float | list[float] = 60.0
     feedforward: bool = False
-    pretension: float | list[float] | None = None
+    pretension: float | list[float] | None = Field(None, json_schema_extra={"unit": "N"})
     kp_force: float | list[float] = 0.5
     ki_force: float | list[float] = 20.0
     force_feedforward: bool = True
-    u_min: float | list[float] | None = None
-    u_max: float | list[float] | None = None
+    u_min: float | list[float] | None = Field(None, json_schema_extra={"unit": "N m"})
+    u_max: float | list[float] | None = Field(None, json_schema_extra={"unit": "N m"})
 
 
 @njit(cache=True, error_model="numpy")

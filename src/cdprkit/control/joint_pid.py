@@ -169,12 +169,12 @@ class JointPIDConfig(ControllerConfig):
     kd: float | list[float] = 0.05
     feedforward: Literal["none", "pretension", "model"] = "pretension"
     pretension: float | list[float] | None = None
-    u_min: float | list[float] | None = None
-    u_max: float | list[float] | None = None
-    angle_min: float | list[float] | None = None
-    angle_max: float | list[float] | None = None
+    u_min: float | list[float] | None = Field(None, json_schema_extra={"unit": "N m"})
+    u_max: float | list[float] | None = Field(None, json_schema_extra={"unit": "N m"})
+    angle_min: float | list[float] | None = Field(None, json_schema_extra={"unit": "rad"})
+    angle_max: float | list[float] | None = Field(None, json_schema_extra={"unit": "rad"})
     anti_windup: Literal["clamping", "back_calculation"] = "clamping"
-    tracking_time: float | None = Field(None, gt=0)
+    tracking_time: float | None = Field(None, gt=0, json_schema_extra={"unit": "s"})
 
 
 @njit(cache=True, error_model="numpy")

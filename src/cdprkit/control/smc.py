@@ -77,11 +77,11 @@ class SMCConfig(ControllerConfig):
     """
 
     type: Literal["smc"] = "smc"
-    c1: float | list[float] = PAPER_GAINS["c1"]
-    c2: float | list[float] = PAPER_GAINS["c2"]
-    k: float | list[float] = PAPER_GAINS["k"]
-    q: float | list[float] = PAPER_GAINS["q"]
-    phi: float | list[float] = 0.0
+    c1: float | list[float] = Field(PAPER_GAINS["c1"], json_schema_extra={"unit": "1"})
+    c2: float | list[float] = Field(PAPER_GAINS["c2"], json_schema_extra={"unit": "s"})
+    k: float | list[float] = Field(PAPER_GAINS["k"], json_schema_extra={"unit": "1/s"})
+    q: float | list[float] = Field(PAPER_GAINS["q"], json_schema_extra={"unit": "m/s, rad/s"})
+    phi: float | list[float] = Field(0.0, json_schema_extra={"unit": "m, rad"})
     winch: bool = True
     velocity_products: bool = Field(True, description="include h(q, nu) beyond gravity")
     surface: Literal["error_rate", "absolute_velocity"] = Field(

@@ -66,16 +66,17 @@ class WaveConfig(ControllerConfig):
     """
 
     type: Literal["wave"] = "wave"
-    kp: float | list[float] = 400.0
-    kv: float | list[float] = 60.0
+    kp: float | list[float] = Field(400.0, json_schema_extra={"unit": "N/m, N m/rad"})
+    kv: float | list[float] = Field(60.0, json_schema_extra={"unit": "N s/m, N m s/rad"})
     feedforward: bool = False
     pretension: float | list[float] | None = None
     kp_length: float | list[float] = 1000.0
     kv_length: float | list[float] = 100.0
-    admittance: float | list[float] = Field(0.005, description="Y, m/(N s)")
+    admittance: float | list[float] = Field(0.005, description="Y, m/(N s)",
+                                            json_schema_extra={"unit": "m/(N s)"})
     force_feedforward: bool = True
-    u_min: float | list[float] | None = None
-    u_max: float | list[float] | None = None
+    u_min: float | list[float] | None = Field(None, json_schema_extra={"unit": "N m"})
+    u_max: float | list[float] | None = Field(None, json_schema_extra={"unit": "N m"})
 
 
 @njit(cache=True, error_model="numpy")

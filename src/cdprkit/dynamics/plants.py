@@ -59,7 +59,8 @@ class PlantConfig(BaseModel):
     model: PlantName = "rigid_winch"
     integrator: Literal["rk4", "semi_implicit_euler", "solve_ivp"] = "rk4"
     substeps: int | Literal["auto"] = Field(
-        1, description="integration steps per control period (>= 1) or 'auto'")
+        1, description="integration steps per control period (>= 1) or 'auto'",
+        json_schema_extra={"unit": "1"})
     stable_step: Literal["error", "warn", "off"] = "error"
 
     @field_validator("substeps")

@@ -44,20 +44,6 @@ def _simulated_user() -> bool:
     """NiceGUI's test mode (``nicegui.testing.user_simulation``): no browser answers calls."""
     return os.environ.get("NICEGUI_USER_SIMULATION") == "true"
 
-#: units of the scenario fields whose schema does not state one (SI, as in scenario.py)
-SCENARIO_UNITS = {
-    "duration": "s", "disturbance.wrench": "N, N m", "disturbance.start": "s",
-    "disturbance.amplitude": "N, N m", "disturbance.frequency": "Hz",
-    "sensors.noise.pose": "m, rad", "sensors.noise.pose_rate": "m/s, rad/s",
-    "sensors.noise.twist": "m/s, rad/s", "sensors.noise.lengths": "m",
-    "sensors.noise.speeds": "m/s", "sensors.noise.tensions": "N",
-    "sensors.noise.motor_angles": "rad", "sensors.noise.motor_speeds": "rad/s",
-    "sensors.delay_steps": "control periods", "initial.pose": "m, rad",
-    "initial.twist": "m/s, rad/s", "model_errors.mass_scale": "1",
-    "model_errors.inertia_scale": "1", "model_errors.anchor_scale": "1",
-    "stop.bounds_margin": "1"}
-
-
 @dataclass
 class GuiConfig:
     """Server-wide settings (the same for every tab).
@@ -234,8 +220,7 @@ class SimPage:
         self.robot_options = {n: n for n in library_names()}
         self.traj_models = trajectory_models()
         self.scenario_fields = forms.form_fields(
-            Scenario, skip=("type", "schema_version", "robot", "controller", "trajectory"),
-            units=SCENARIO_UNITS)
+            Scenario, skip=("type", "schema_version", "robot", "controller", "trajectory"))
         self.controllers = known_controllers()
         self.saved_dir: Path | None = None
         self._build()

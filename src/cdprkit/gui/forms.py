@@ -19,6 +19,10 @@ from pydantic import BaseModel, ValidationError
 
 #: what :func:`parse_text` returns for an empty input: the field is left out (its default)
 MISSING = object()
+#: how a label shows the unit of a dimensionless quantity (schema unit "1")
+DIMENSIONLESS = "–"
+#: the form kinds that hold numbers (each shows a unit, or is declared dimensionless)
+NUMERIC = ("number", "integer", "numbers")
 
 
 
@@ -34,7 +38,9 @@ class FormField:
         or ``text`` (a YAML value).
     default : the schema default (``None`` when optional without default, MISSING if
         required).
-    unit : the unit (from the field's ``description`` or the model's docstring), or "".
+    unit : the unit: the schema's ``unit`` key (``Field(json_schema_extra={"unit": ..})``),
+        else read from the field's ``description`` or the model's docstring; ``"1"`` for a
+        quantity declared dimensionless (a ratio, a count, a seed); "" when none is known.
     help : the field's description.
     choices : allowed values of a ``choice``.
     optional : ``None`` is allowed (an empty input means the default).
@@ -67,8 +73,16 @@ _UNIT_WORDS = {"N", "m", "s", "rad", "Hz", "kg", "W", "V", "A", "deg"}
 
 
 def _is_unit(text: str) -> bool:
-    """Whether ``text`` reads as a unit (``1/s^2``, ``N m/(rad s)``, ``m``, ``1``)."""
+    """Whether ``text`` reads as a unit (``1/s^2``, ``N m/(rad s)``, ``m``, ``1``), or one
+    unit per kind of coordinate (``m, rad``; ``N/m, N m/rad``)."""
     t = text.strip()
+    if not t or len(t) > 40:
+        return False
+    parts = [p.strip() for p in t.split(",")]
+    return all(_is_one_unit(p) for p in parts)
+
+
+def _is_one_unit(t: str) -> bool:
     if not t or len(t) > 24:
         return False
     words = re.findall(r"[A-Za-z]+", t)
@@ -90,8 +104,19 @@ def _doc_unit(doc: str, name: str) -> str:
 
 
 def _desc_unit(desc: str) -> str:
-    """The unit at the head of a field description (``"N m/rad"``, ``"s; .inf: never"``)."""
+    """The unit of a field description: at its head (``"N m/rad"``, ``"s; .inf: never"``,
+    ``"m or rad, per pose component"``) or in parentheses at its end (``"Constant wrench,
+    one value per DOF (N, N m)."``)."""
+    head = desc.split(";")[0].strip().rstrip(".")
+    alt = re.match(r"^(\S+) or (\S+?)(,|$)", head)  # "m/s or rad/s, per twist component"
+    if alt and _is_one_unit(alt.group(1)) and _is_one_unit(alt.group(2)):
+        return f"{alt.group(1)}, {alt.group(2)}"
     head = re.split(r"[;,]", desc, maxsplit=1)[0].strip().rstrip(".")
+    if _is_unit(head):
+        return head
+    end = re.search(r"\s\(([^()]*(?:\([^()]*\)[^()]*)*)\)\.?$", desc.strip())
+    if end and _is_unit(end.group(1)):
+        return end.group(1)
     tail = re.search(r"\s\(([^()]*(?:\([^()]*\)[^()]*)*)\)$", head)
     if tail and _is_unit(tail.group(1)):  # "In-plane rotation about the normal (rad)"
         return tail.group(1)
@@ -117,6 +142,8 @@ def _kind(node: dict[str, Any]) -> tuple[str, bool, tuple[Any, ...]]:
             types.append("const")
         elif t == "array" and o.get("items", {}).get("type") in ("number", "integer"):
             types.append("array")
+        elif t == "array":  # of names: typed as a YAML list
+            types.append("list")
         else:
             types.append(t)
     ts = set(types)
@@ -146,7 +173,7 @@ def form_fields(model: type[BaseModel], skip: tuple[str, ...] = ("type",),
     prefix : str
         Prefix of the dotted names (for nested models).
     units : dict, optional
-        Units by dotted name for fields whose schema and docstring give none.
+        Units by dotted name, overriding the schema (for a model one cannot annotate).
 
     Returns
     -------
@@ -171,12 +198,13 @@ def _fields(schema: dict[str, Any], node: dict[str, Any], doc: str, skip: tuple[
             continue
         kind, optional, choices = _kind(prop)
         desc = prop.get("description", "")
-        unit = _desc_unit(desc) or _doc_unit(doc, name) or units.get(prefix + name, "")
+        unit = (prop.get("unit") or raw.get("unit") or units.get(prefix + name)
+                or _desc_unit(desc) or _doc_unit(doc, name) or "")
         title = name.replace("_", " ")
         default = prop.get("default", None if optional else MISSING)
         if name not in required and "default" not in prop and default is MISSING:
             default = None
-        label = f"{title} ({unit})" if unit else title
+        label = f"{title} ({DIMENSIONLESS if unit == '1' else unit})" if unit else title
         out.append(FormField(prefix + name, label, kind, default, unit, desc, choices,
                              optional or default is None))
     return out

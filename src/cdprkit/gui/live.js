@@ -36,7 +36,7 @@ export default {
           this.trace = [];
           this.applied = [];
         }
-        if (m.thin) {
+        for (let h = 0; h < (m.thin || 0); h++) {  // the stride doubled: every other row
           this.rows = this.rows.filter((_, i) => i % 2 === 0);
           this.trace = this.trace.filter((_, i) => i % 2 === 0);
         }

@@ -109,7 +109,7 @@ class RowSampler:
 
     The rows shown are those with index ``k * stride``; when there would be more than
     ``max_points`` the stride doubles and the rows already shown are thinned to every other
-    one (``thin``), which keeps them on the new grid. Explicit state, no drawing.
+    one (once per doubling), which keeps them on the new grid. Explicit state, no drawing.
     """
 
     def __init__(self, max_points: int = MAX_POINTS) -> None:
@@ -118,13 +118,13 @@ class RowSampler:
         self.next_row = 0
         self.count = 0
 
-    def take(self, n_rows: int) -> tuple[np.ndarray, bool]:
-        """Indices of the new rows to show among the first ``n_rows``, and whether the
-        rows shown so far are to be thinned to every other one first."""
-        thin = False
+    def take(self, n_rows: int) -> tuple[np.ndarray, int]:
+        """Indices of the new rows to show among the first ``n_rows``, and how many times
+        the rows shown so far are to be thinned to every other one first (0, 1, ...)."""
+        halvings = 0
         while self.count + max(0, -(-(n_rows - self.next_row) // self.stride)) > \
                 self.max_points:
-            thin = True
+            halvings += 1
             self.count = (self.count + 1) // 2
             self.stride *= 2
             self.next_row = self.count * self.stride
@@ -132,7 +132,7 @@ class RowSampler:
         self.count += len(idx)
         if len(idx):
             self.next_row = int(idx[-1]) + self.stride
-        return idx, thin
+        return idx, halvings
 
 
 def time_panels_option(t: np.ndarray, stamp: str,

@@ -152,18 +152,24 @@ class Sensors(_Strict):
     quantize_encoders: bool = Field(False, description="Round motor angles to encoder ticks.")
     lengths_from_encoders: bool = Field(
         False, description="Measure lengths and speeds from the (quantised) motor angles.")
-    delay_steps: int = Field(0, ge=0, description="Measurement delay in control periods.")
-    seed: int = Field(0, ge=0, description="noise seed; default: the scenario's seed")
+    delay_steps: int = Field(0, ge=0, description="Measurement delay in control periods.",
+                             json_schema_extra={"unit": "control periods"})
+    seed: int = Field(0, ge=0, description="noise seed; default: the scenario's seed",
+                      json_schema_extra={"unit": "1"})
 
 
 class ModelErrors(_Strict):
     """Errors of the controller's model w.r.t. the plant (seed 004's kinematic uncertainty)."""
 
-    mass_scale: float = Field(1.0, gt=0, description="Controller's mass / true mass.")
-    inertia_scale: float = Field(1.0, gt=0, description="Controller's inertia / true one.")
+    mass_scale: float = Field(1.0, gt=0, description="Controller's mass / true mass.",
+                              json_schema_extra={"unit": "1"})
+    inertia_scale: float = Field(1.0, gt=0, description="Controller's inertia / true one.",
+                                 json_schema_extra={"unit": "1"})
     anchor_std: float = Field(0.0, ge=0, description="m, Gaussian per anchor coordinate")
-    anchor_scale: float = Field(1.0, gt=0, description="scale of the anchor coordinates")
-    seed: int = Field(0, ge=0, description="anchor-error seed; default: the scenario's seed")
+    anchor_scale: float = Field(1.0, gt=0, description="scale of the anchor coordinates",
+                                json_schema_extra={"unit": "1"})
+    seed: int = Field(0, ge=0, description="anchor-error seed; default: the scenario's seed",
+                      json_schema_extra={"unit": "1"})
 
 
 class Initial(_Strict):
@@ -177,7 +183,8 @@ class Stop(_Strict):
     """Divergence limits: the pose bounds widened by ``bounds_margin`` times their span."""
 
     bounds_margin: float = Field(
-        0.5, ge=0, description="Widening of the pose bounds, as a fraction of their span.")
+        0.5, ge=0, description="Widening of the pose bounds, as a fraction of their span.",
+        json_schema_extra={"unit": "1"})
 
 
 class Scenario(_Strict):
@@ -218,7 +225,8 @@ class Scenario(_Strict):
         "reference velocity steps to zero there), refuse (refuse the scenario), hold (hold "
         "the end pose, as asked), loop (start the trajectory over; it must end where and "
         "as it starts). A trajectory that ends at rest is held in every case but loop")
-    seed: int = Field(0, ge=0, description="default of sensors.seed and model_errors.seed")
+    seed: int = Field(0, ge=0, description="default of sensors.seed and model_errors.seed",
+                      json_schema_extra={"unit": "1"})
 
     @field_validator("schema_version")
     @classmethod

@@ -66,8 +66,10 @@ class _Placed(_Strict):
         None, description="Centre in the robot's position coordinates (m); default home.")
     plane: Literal["xy", "xz", "yz"] = Field("xy", description="Plane of the shape.")
     rotation: Finite = Field(0.0, description="In-plane rotation about the normal (rad).")
-    scale: Positive = Field(1.0, description="Size factor of the shape.")
-    cycles: Positive = Field(1.0, description="Number of laps (duration = cycles * period).")
+    scale: Positive = Field(1.0, description="Size factor of the shape.",
+                            json_schema_extra={"unit": "1"})
+    cycles: Positive = Field(1.0, description="Number of laps (duration = cycles * period).",
+                             json_schema_extra={"unit": "1"})
     duration: Positive | None = Field(None, description="Overrides cycles * period (s).")
     orientation: Orientation | None = Field(
         None, description="Angle profile (robots with orientation).")
@@ -81,7 +83,8 @@ class _Placed(_Strict):
 
 class _Periodic(_Placed):
     period: Positive | None = Field(None, description="Time of one lap (s).")
-    omega: Positive | None = Field(None, description="Angular rate (rad/s) = 2 pi / period.")
+    omega: Positive | None = Field(None, description="Angular rate (rad/s) = 2 pi / period.",
+                                   json_schema_extra={"unit": "rad/s"})
 
     @model_validator(mode="after")
     def _one_rate(self) -> _Periodic:
@@ -137,8 +140,10 @@ class LissajousSpec(_Periodic):
     amplitude: Positive | None = Field(None, description="Sets both amplitudes (m).")
     amplitude_u: Positive = Field(0.1, description="m")
     amplitude_v: Positive = Field(0.1, description="m")
-    freq_u: Positive = Field(1.0, description="Multiple of the rate along u.")
-    freq_v: Positive = Field(2.0, description="Multiple of the rate along v.")
+    freq_u: Positive = Field(1.0, description="Multiple of the rate along u.",
+                             json_schema_extra={"unit": "1"})
+    freq_v: Positive = Field(2.0, description="Multiple of the rate along v.",
+                             json_schema_extra={"unit": "1"})
     phase_u: Finite = Field(0.0, description="rad")
     phase_v: Finite = Field(0.0, description="rad")
     z_rate: Finite = Field(0.0, description="m/s, drift along the plane normal")
@@ -196,13 +201,15 @@ class PointToPointSpec(_Strict):
     """Rest-to-rest move between two full poses (m, rad) in ``duration`` s."""
 
     type: Literal["point_to_point"]
-    start: list[Finite] | None = Field(None, description="Default: the home pose.")
+    start: list[Finite] | None = Field(None, description="Default: the home pose.",
+                                       json_schema_extra={"unit": "m, rad"})
     goal: list[Finite] = Field(description="Goal pose (m, rad).")
     duration: Positive = Field(5.0, description="s")
     profile: Literal["cubic", "quintic", "trapezoidal"] = Field(
         "quintic", description="Time law of the move.")
     accel_fraction: Annotated[float, Field(gt=0, le=0.5)] = Field(
-        0.25, description="Trapezoidal: fraction of the duration spent accelerating.")
+        0.25, description="Trapezoidal: fraction of the duration spent accelerating.",
+        json_schema_extra={"unit": "1"})
 
 
 class WaypointsCsvSpec(_Strict):
@@ -219,7 +226,8 @@ class ConstantSpec(_Strict):
     """Hold ``pose`` (default: home) for ``duration`` s."""
 
     type: Literal["constant"]
-    pose: list[Finite] | None = Field(None, description="Pose (m, rad); default home.")
+    pose: list[Finite] | None = Field(None, description="Pose (m, rad); default home.",
+                                      json_schema_extra={"unit": "m, rad"})
     duration: Positive = Field(5.0, description="s")
 
 
@@ -231,7 +239,8 @@ class ViaPointsSpec(_Strict):
 
     type: Literal["via_points"]
     shape: dict[str, Any] = Field(description="The trajectory sampled into via points.")
-    n: Annotated[int, Field(ge=2)] = Field(400, description="Number of via points.")
+    n: Annotated[int, Field(ge=2)] = Field(400, description="Number of via points.",
+                                           json_schema_extra={"unit": "1"})
     mode: Literal["trapezoidal", "step", "cartesian"] = Field(
         "trapezoidal", description="Motion between via points.")
     v_max: Positive = Field(229 * 2 * math.pi / 60, description="rad/s (m/s: cartesian)")
@@ -251,7 +260,8 @@ class RehabSpec(_Strict):
     amplitude: Positive = Field(description="rad")
     d_c: Positive = Field(description="m, height of the head's pivot above the plane")
     period: Positive = Field(10.0, description="s")
-    cycles: Positive = Field(1.0, description="Number of repetitions.")
+    cycles: Positive = Field(1.0, description="Number of repetitions.",
+                             json_schema_extra={"unit": "1"})
     center: list[Finite] | None = Field(None, description="m; default home")
     rotation: Finite = Field(0.0, description="rad")
     range_of_motion: Literal["active", "passive"] = Field(
