@@ -117,6 +117,18 @@ def tour(url: str, out: Path) -> None:
         wait_sim_time(pg, 3.0)
         pg.screenshot(path=out / "gui-3d.png")
         pg.get_by_role("button", name="Stop", exact=True).click()
+        pg.get_by_text(re.compile("^Run stopped")).wait_for()
+        # a planar robot with idler pulleys: the wraps on the pulleys
+        choose(pg, "robot", "rehab1r2t")
+        choose(pg, "controller", "cartesian_pd")
+        pg.get_by_label("trajectory radius (m)").fill("0.1")
+        pg.get_by_label("trajectory period (s)").fill("4")
+        pg.get_by_label("duration (s)", exact=True).fill("8")
+        pg.get_by_role("button", name="Run", exact=True).click()
+        pg.get_by_text("state: running").wait_for()
+        wait_sim_time(pg, 3.0)
+        pg.locator('[aria-label="2-D view of the robot"]').screenshot(path=out / "gui-pulleys.png")
+        pg.get_by_role("button", name="Stop", exact=True).click()
         # a study
         pg.get_by_role("tab", name=re.compile("Studies")).click()
         pg.get_by_role("button", name=re.compile("Run study")).click()

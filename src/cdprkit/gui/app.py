@@ -857,6 +857,7 @@ class SimPage:
         the latest row, the robot's state."""
         if self._fresh:
             self._cols = self._columns(live)
+            self._trace3d = np.zeros((0, len(self._cols["trace"])))
             empty = self._plot_rows(np.zeros((0, len(live.columns))))
             self.plots.options.clear()
             self.plots.options.update(views.time_panels_option(empty[:, 0], "",
@@ -875,16 +876,19 @@ class SimPage:
         msg: dict[str, Any] = {
             "reset": self._fresh, "thin": thin, "time": t,
             "wall": time.perf_counter() - self.t_start,
-            "rows": views._r(self._plot_rows(sel)), "tip": views._r(self._plot_rows(last[None])[0]),
-            "titles": titles}
+            "rows": views.rounded(self._plot_rows(sel)),
+            "tip": views.rounded(self._plot_rows(last[None])[0]), "titles": titles}
         self._fresh = False
         npos = live.robot.motion.n_position
         if self.view2d is not None:
             msg["robot"] = views.robot2d_state(live.robot, pose, ten, stamp)
-            msg["trace"] = views._r(sel[:, c["trace"]])
-            msg["trace_tip"] = views._r(last[c["trace"]])
-        elif self.view3d is not None:
-            T = live.rows_since(0)[views.decimate(n)][:, c["trace"]]
+            msg["trace"] = views.rounded(sel[:, c["trace"]])
+            msg["trace_tip"] = views.rounded(last[c["trace"]])
+        elif self.view3d is not None:  # the sampled traces, kept here (a point cloud is set
+            for _ in range(thin):          # whole), thinned as the browser thins its rows
+                self._trace3d = self._trace3d[::2]
+            self._trace3d = np.concatenate([self._trace3d, sel[:, c["trace"]]])
+            T = np.concatenate([self._trace3d, last[None, c["trace"]]])
             msg["scene"] = self.view3d.calls(pose, ten, T[:, :npos], T[:, npos:])
         self.live_frames.send(msg)
 
@@ -902,7 +906,7 @@ class SimPage:
         if self.view2d is not None:
             self.view2d.keep(views.robot2d_state(live.robot, last[c["pose"]],
                                                  last[c["tension"]], stamp),
-                             views._r(D[idx][:, c["trace"]]))
+                             views.rounded(D[idx][:, c["trace"]]))
 
     # ------------------------------------------------------------------------------ results
     def metrics(self) -> dict[str, Any]:

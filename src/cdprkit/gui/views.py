@@ -15,8 +15,9 @@ import numpy as np
 from ..kinematics.pulleys import pulley_wraps
 from ..kinematics.rotations import rot_zyx
 
-#: at most this many points per plotted series: about the plots' width in pixels
-MAX_POINTS = 512
+#: at most this many points per plotted series: below the plots' width in pixels (about
+#: 450 per panel at 1280 x 800); fewer points are what makes a 30 frames/s update cheap
+MAX_POINTS = 300
 
 _EDGELESS = {"showMinLabel": False, "showMaxLabel": False}
 _COLD = np.array([49, 130, 189])  # t_min
@@ -63,7 +64,8 @@ def attachment_points(robot: Any, pose: np.ndarray) -> np.ndarray:
     return p + np.asarray(robot.attachments) @ rotation(robot, pose).T
 
 
-def _r(a: np.ndarray, digits: int = 5) -> list[Any]:
+def rounded(a: np.ndarray, digits: int = 5) -> list[Any]:
+    """``a`` rounded to ``digits`` decimals, as nested lists (what goes into a message)."""
     return np.round(np.asarray(a, float), digits).tolist()
 
 
@@ -77,7 +79,7 @@ def robot2d_geometry(robot: Any) -> dict[str, Any]:
     x0, y0 = 0.5 * (lo + hi) - span / 2
     frame = [[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]], [lo[0], lo[1]]]
     return {"x0": round(float(x0), 6), "y0": round(float(y0), 6), "span": round(span, 6),
-            "frame": _r(frame), "anchors": _r(A), "names": list(robot.cable_names),
+            "frame": rounded(frame), "anchors": rounded(A), "names": list(robot.cable_names),
             "pulleys": list(robot.cable_names) if robot.has_pulleys else []}
 
 
@@ -94,11 +96,11 @@ def robot2d_state(robot: Any, pose: np.ndarray, tensions: np.ndarray | None,
     c = B.mean(axis=0)
     order = np.argsort(np.arctan2(B[:, 1] - c[1], B[:, 0] - c[0]))
     out: dict[str, Any] = {"title": title, "colours": colours,
-                           "cables": _r(np.hstack([w.tangent[:, :2], B])),
-                           "platform": _r(B[order]), "arcs": None, "centres": None}
+                           "cables": rounded(np.hstack([w.tangent[:, :2], B])),
+                           "platform": rounded(B[order]), "arcs": None, "centres": None}
     if robot.has_pulleys:
-        out["arcs"] = _r(w.arcs(arc_points)[..., :2])
-        out["centres"] = _r(np.column_stack([w.centre[:, :2], w.radius]))
+        out["arcs"] = rounded(w.arcs(arc_points)[..., :2])
+        out["centres"] = rounded(np.column_stack([w.centre[:, :2], w.radius]))
     return out
 
 
@@ -169,20 +171,20 @@ def time_panels_option(t: np.ndarray, stamp: str,
     return {"animation": False, "title": titles, "grid": grids, "xAxis": xs, "yAxis": ys,
             "legend": {"data": legend, "right": 0, "top": 0, "type": "scroll",
                        "width": "55%"},
-            "dataset": {"source": _r(np.column_stack(cols))}, "series": series}
+            "dataset": {"source": rounded(np.column_stack(cols))}, "series": series}
 
 
 def workspace2d_option(result: Any, pose: np.ndarray | None) -> dict[str, Any]:
     """ECharts scatter of a planar workspace grid (feasible / not), with the current pose."""
     P = result.poses[:, :2]
     ok, bad = P[result.mask], P[~result.mask]
-    series = [{"name": "feasible", "type": "scatter", "data": _r(ok, 4), "symbolSize": 4,
+    series = [{"name": "feasible", "type": "scatter", "data": rounded(ok, 4), "symbolSize": 4,
                "itemStyle": {"color": "#31a354"}, "progressive": 0, "large": True},
-              {"name": "infeasible", "type": "scatter", "data": _r(bad, 4), "symbolSize": 3,
+              {"name": "infeasible", "type": "scatter", "data": rounded(bad, 4), "symbolSize": 3,
                "itemStyle": {"color": "#de2d26", "opacity": 0.35}, "progressive": 0,
                "large": True}]
     if pose is not None:
-        series.append({"name": "current pose", "type": "scatter", "data": _r([pose[:2]]),
+        series.append({"name": "current pose", "type": "scatter", "data": rounded([pose[:2]]),
                        "symbol": "diamond", "symbolSize": 16, "itemStyle": {"color": "#000"}})
     return {"animation": False, "tooltip": {},
             "legend": {"data": [s["name"] for s in series], "top": 0},
