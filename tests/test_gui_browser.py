@@ -263,7 +263,7 @@ def test_pulley_wraps_drawn_for_a_robot_with_pulleys(server: tuple[str, Path], b
                                                      tmp_path: Path) -> None:
     page = _open(browser, server[0])
     _choose(page, "robot", "rehab1r2t")
-    page.get_by_text(re.compile(r"^grey circles: pulleys|.*grey circles: pulleys")).wait_for()
+    page.get_by_text(re.compile("grey circles: pulleys with the cable wrap")).wait_for()
     _choose(page, "speed", "as fast as possible")
     page.get_by_label("duration (s)", exact=True).fill("0.5")
     page.get_by_role("button", name="Run", exact=True).click()
@@ -272,16 +272,20 @@ def test_pulley_wraps_drawn_for_a_robot_with_pulleys(server: tuple[str, Path], b
     # one pulley circle (1 cm radius, drawn to scale) and one wrap arc per cable, the arc
     # ending where the cable line starts (the tangent point)
     drawn = view.evaluate("""svg => {
-      const circles = [...svg.querySelectorAll('circle')].map(c => +c.getAttribute('r'));
-      const lines = [...svg.querySelectorAll('line[stroke-width="3"]')];
-      const arcs = [...svg.querySelectorAll('polyline[stroke-width="3"]')].map(
+      const circles = [...svg.querySelectorAll(':scope > circle')].map(
+        c => +c.getAttribute('r'));
+      const lines = [...svg.querySelectorAll(':scope > line[stroke-width="3"]')];
+      const arcs = [...svg.querySelectorAll(':scope > polyline[stroke-width="3"]')].map(
         p => p.getAttribute('points').trim().split(' '));
       const gap = arcs.map((a, i) => Math.hypot(+a[a.length - 1].split(',')[0]
           - +lines[i].getAttribute('x1'), +a[a.length - 1].split(',')[1]
           - +lines[i].getAttribute('y1')));
-      return {circles, arcs: arcs.map(a => a.length), gap};
+      const inset = svg.querySelector(':scope > svg');  // the first pulley magnified
+      return {circles, arcs: arcs.map(a => a.length), gap,
+              zoom: inset ? inset.getAttribute('viewBox').split(' ').map(Number) : null};
     }""")
     assert len(drawn["circles"]) == 4 and all(r > 1 for r in drawn["circles"])
     assert drawn["arcs"] == [12] * 4 and max(drawn["gap"]) < 0.2
+    assert drawn["zoom"] is not None and abs(drawn["zoom"][2] - 0.06) < 1e-9  # 6 r, r = 1 cm
     view.screenshot(path=tmp_path / "pulleys.png")
     page.close()

@@ -772,11 +772,13 @@ class SimPage:
             else:
                 self.view3d = Scene3D(robot)
                 self.view3d.scene.mark("robot-view")
+            note = ""
+            if robot.has_pulleys:
+                note = ("; grey circles: pulleys with the cable wrap (the first one magnified)"
+                        if robot.motion.is_planar else
+                        "; cables drawn from where they leave their pulleys")
             ui.label("cables: blue = t_min, red = t_max, grey = slack; dashed green: "
-                     "reference, orange: actual" + ("; grey circles: pulleys, the cable "
-                                                    "wrap drawn on them"
-                                                    if robot.has_pulleys else "")) \
-                .classes("text-xs")
+                     "reference, orange: actual" + note).classes("text-xs")
         self.live_frames.target(self.view2d, self.view3d.scene if self.view3d else None)
         self.plots.options.clear()
         self.plots.update()

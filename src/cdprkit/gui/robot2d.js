@@ -69,7 +69,36 @@ export default {
       }
       this.platform = this.el("polygon", { fill: "rgba(17,17,17,0.15)", stroke: "#111",
         "stroke-width": 2 });
+      if ((g.pulleys || []).length) this.buildInset();
       this.S = S / g.span;
+    },
+    buildInset() {
+      // the first pulley magnified (its own world-coordinate viewBox, y up by a flip)
+      const box = { x: L + S / 2 - 50, y: T + S - 110, width: 100, height: 100 };
+      this.el("rect", { ...box, fill: "#fff", stroke: "#888" });
+      this.el("text", { x: box.x + 50, y: box.y - 4, "text-anchor": "middle", "font-size": 11,
+        fill: "#444" }).textContent = `pulley ${this.geometry.pulleys[0]} (zoom)`;
+      this.inset = this.el("svg", { ...box, preserveAspectRatio: "xMidYMid meet" });
+      const g = this.el("g", { transform: "scale(1,-1)" }, this.inset);
+      const ns = { "vector-effect": "non-scaling-stroke", fill: "none" };
+      this.insetCircle = this.el("circle", { ...ns, stroke: "#999", "stroke-width": 1 }, g);
+      this.insetCable = this.el("line", { ...ns, "stroke-width": 2.5 }, g);
+      this.insetArc = this.el("polyline", { ...ns, "stroke-width": 3.5 }, g);
+    },
+    drawInset(state) {
+      const [cx, cy, r] = state.centres[0];
+      if (!(r > 0)) return;
+      this.inset.setAttribute("viewBox", `${cx - 3 * r} ${-(cy + 3 * r)} ${6 * r} ${6 * r}`);
+      this.insetCircle.setAttribute("cx", cx);
+      this.insetCircle.setAttribute("cy", cy);
+      this.insetCircle.setAttribute("r", r);
+      const c = state.cables[0];
+      for (const [k, v] of [["x1", c[0]], ["y1", c[1]], ["x2", c[2]], ["y2", c[3]]]) {
+        this.insetCable.setAttribute(k, v);
+      }
+      this.insetCable.setAttribute("stroke", state.colours[0]);
+      this.insetArc.setAttribute("points", state.arcs[0].map((p) => p[0] + "," + p[1]).join(" "));
+      this.insetArc.setAttribute("stroke", state.colours[0]);
     },
     draw(state, trace) {
       if (!this.cables) return;
@@ -93,6 +122,7 @@ export default {
           e.setAttribute("cy", this.Y(c[1]));
           e.setAttribute("r", (c[2] * this.S).toFixed(2));
         });
+        if (this.inset) this.drawInset(state);
       }
       this.platform.setAttribute("points", this.pts(state.platform));
       if (trace) {
