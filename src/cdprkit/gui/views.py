@@ -1,9 +1,10 @@
-"""What the live views draw, as plain data: ECharts options, colours, decimation.
+"""What the live views draw, as plain data: ECharts options, the 2-D robot view, colours,
+decimation and the live plots' row sampling.
 
-Pure functions of a run's rows; the page (:mod:`cdprkit.gui.app`) hands the results to
-NiceGUI. The only geometry here is the rigid-body placement of the platform's attachment
-points for drawing, ``p_W = p + R(angles) b_P`` (Z-Y-X Euler angles, the library's
-:func:`~cdprkit.kinematics.rotations.rot_zyx`).
+Pure functions of a run's rows (and :class:`RowSampler`, explicit state); the page
+(:mod:`cdprkit.gui.app`) hands the results to NiceGUI. No geometry is computed here: the
+attachment points, pulley centres, tangent points and wrap arcs come from
+:func:`cdprkit.kinematics.pulleys.pulley_wraps`.
 """
 
 from __future__ import annotations
@@ -13,7 +14,6 @@ from typing import Any
 import numpy as np
 
 from ..kinematics.pulleys import pulley_wraps
-from ..kinematics.rotations import rot_zyx
 
 #: at most this many points per plotted series: below the plots' width in pixels (about
 #: 450 per panel at 1280 x 800); fewer points are what makes a 30 frames/s update cheap
@@ -44,24 +44,6 @@ def tension_colours(t: np.ndarray, t_min: np.ndarray, t_max: np.ndarray) -> list
         c = (_COLD + si * (_HOT - _COLD)).round().astype(int)
         out.append("#{:02x}{:02x}{:02x}".format(*c))
     return out
-
-
-def rotation(robot: Any, pose: np.ndarray) -> np.ndarray:
-    """Platform rotation (3, 3) of ``pose`` (identity for point-mass platforms)."""
-    name = robot.motion.value
-    if name == "planar_rigid":
-        return rot_zyx(np.array([pose[2], 0.0, 0.0]))
-    if name == "spatial_rigid":
-        return rot_zyx(np.asarray(pose[3:6], float))
-    return np.eye(3)
-
-
-def attachment_points(robot: Any, pose: np.ndarray) -> np.ndarray:
-    """World positions (m, 3) of the attachment points at ``pose``: ``p + R b``."""
-    p = np.zeros(3)
-    npos = robot.motion.n_position
-    p[:npos] = pose[:npos]
-    return p + np.asarray(robot.attachments) @ rotation(robot, pose).T
 
 
 def rounded(a: np.ndarray, digits: int = 5) -> list[Any]:
