@@ -3,8 +3,9 @@
 The server runs as a subprocess on a free port (stopped at the end); every wait is bounded.
 Screenshots go to pytest's ``tmp_path`` (kept by pytest for the last runs). The update rate
 seen by the browser is measured (frames rendered by the time-plot chart), with what each
-frame costs there (websocket messages and bytes, main-thread script and task time from the
-DevTools protocol's ``Performance.getMetrics``) and the load average, and written to
+frame costs there (websocket messages and bytes, the renderer processes' CPU time,
+main-thread script and task time from the DevTools protocol's ``Performance.getMetrics``)
+and the load average, and written to
 ``update_rate.json`` next to the screenshots: figures, not assertions.
 """
 
@@ -54,6 +55,37 @@ RATE_JS = """(ms) => new Promise(res => {
 METRICS = ("ScriptDuration", "TaskDuration", "LayoutDuration", "RecalcStyleDuration")
 
 
+def _renderer_cpu() -> float | None:
+    """CPU seconds used so far by the Chromium renderer processes started by this test
+    process (Linux ``/proc``; None elsewhere): what a frame costs, whatever the load."""
+    proc = Path("/proc")
+    if not (proc / "self" / "stat").exists():
+        return None
+    parent: dict[int, int] = {}
+    for d in proc.iterdir():
+        if d.name.isdigit():
+            try:
+                parent[int(d.name)] = int((d / "stat").read_text().rsplit(")", 1)[1].split()[1])
+            except (OSError, IndexError, ValueError):
+                continue
+    mine, total, tick = {os.getpid()}, 0.0, os.sysconf("SC_CLK_TCK")
+    grew = True
+    while grew:
+        grew = False
+        for pid, pp in parent.items():
+            if pp in mine and pid not in mine:
+                mine.add(pid)
+                grew = True
+    for pid in mine:
+        try:
+            if b"--type=renderer" in (proc / str(pid) / "cmdline").read_bytes():
+                f = (proc / str(pid) / "stat").read_text().rsplit(")", 1)[1].split()
+                total += (int(f[11]) + int(f[12])) / tick
+        except (OSError, IndexError, ValueError):
+            continue
+    return total
+
+
 def _metrics(cdp: object) -> dict[str, float]:
     return {m["name"]: m["value"] for m in cdp.send("Performance.getMetrics")["metrics"]}
 
@@ -65,10 +97,12 @@ def _measure(page: object, ms: int = 2000) -> dict[str, object]:
     cdp = page.context.new_cdp_session(page)
     cdp.send("Performance.enable")
     r0, b0, s0 = len(received), sum(received), len(sent)
-    m0 = _metrics(cdp)
+    m0, c0 = _metrics(cdp), _renderer_cpu()
     rate = page.evaluate(RATE_JS, ms)
-    m1 = _metrics(cdp)
+    m1, c1 = _metrics(cdp), _renderer_cpu()
     n = max(rate["updates"], 1)
+    if c0 is not None and c1 is not None:
+        rate["renderer_cpu_ms_per_frame"] = round(1000 * (c1 - c0) / n, 2)
     rate["ws_messages_per_frame"] = round((len(received) - r0) / n, 3)
     rate["ws_bytes_per_frame"] = round((sum(received) - b0) / n, 1)
     rate["ws_acks_per_frame"] = round((len(sent) - s0) / n, 3)
