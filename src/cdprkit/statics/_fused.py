@@ -20,6 +20,8 @@ from ._kernels import RANK_DEFICIENT, _closed_form_core, gravity_wrench_into
 
 OK = 0
 FALLBACK = 1
+INFEASIBLE = 2  # solve_cf: computed, not feasible
+RESIDUAL_TOL = 1e-9  # relative to 1 + |w| (cdprkit.statics.tensions.RESIDUAL_TOL)
 
 
 @njit(cache=True, inline="always")
@@ -84,15 +86,19 @@ def _solve_cf(W: np.ndarray, w: np.ndarray, t_min: np.ndarray, t_max: np.ndarray
 
     Returns
     -------
-    status (:data:`OK`, or :data:`FALLBACK` for shapes other than the above or a
-    rank-deficient ``W``), the closed form's code (0 feasible, 1 infeasible), ``|W t + w|``
-    and ``|w|``.
+    status: :data:`OK` (feasible: code 0 and ``|W t + w| <= RESIDUAL_TOL (1 + |w|)``, the test
+    of :func:`cdprkit.statics.tensions._result`), :data:`INFEASIBLE` (computed, not feasible),
+    or :data:`FALLBACK` for shapes other than the above or a rank-deficient ``W``; the closed
+    form's code (0 feasible, 1 infeasible), ``|W t + w|`` and ``|w|``.
     """
     n, m = W.shape
     if (m < n + 1 or w.shape[0] != n or t_min.shape[0] != m or t_max.shape[0] != m
             or t.shape[0] != m):
         return FALLBACK, 0, 0.0, 0.0
-    return _solve(W, w, t_min, t_max, improved, t)
+    st, code, r, wn = _solve(W, w, t_min, t_max, improved, t)
+    if st == OK and not (code == 0 and r <= RESIDUAL_TOL * (1.0 + wn)):
+        st = INFEASIBLE  # the caller builds the infeasible result
+    return st, code, r, wn
 
 
 def __getattr__(name: str) -> object:

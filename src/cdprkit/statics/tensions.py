@@ -50,7 +50,7 @@ from . import _kernels as K
 METHODS = ("improved-closed-form", "closed-form", "qp", "barycenter", "least-squares",
            "pseudo-inverse")
 STATUS_NAMES = {0: "feasible", 1: "infeasible", 2: "rank-deficient"}
-RESIDUAL_TOL = 1e-9  # relative to 1 + |w|: the wrench equation holds to this
+RESIDUAL_TOL = SF.RESIDUAL_TOL  # 1e-9, relative to 1 + |w|: the wrench equation holds to this
 SNAP_TOL = 1e-7  # relative to t_max - t_min: QP tensions this close to a bound are put on it
 
 
@@ -339,21 +339,20 @@ def solve(W: object, w: object, t_min: object, t_max: object, *,
     ``|W t + w| <= RESIDUAL_TOL (1 + |w|)``.
     """
     improved = _CLOSED_FORMS.get(method)
-    if improved is not None and type(W) is np.ndarray and W.ndim == 2:
+    if improved is not None:
         # the fast path (inline: a function call is a tenth of it): float64 C-ordered
         # writable arrays W (n, m > n), w (n,), t_min, t_max (m,), a closed form, one fused
         # kernel. Its one compiled signature makes the dispatcher refuse anything else
-        # (another dtype or layout, a read-only array, a list) with TypeError, and the kernel
-        # checks the shapes: no test here costs a Python attribute lookup.
-        t = _empty(W.shape[1])
+        # (another dtype or layout, a read-only array, a list) with TypeError, the kernel
+        # checks the shapes and the feasibility: no test here costs a Python attribute lookup.
         try:
+            t = _empty(W.shape[1])  # type: ignore[union-attr]
             st, code, residual, wnorm = SF.solve_cf(W, w, t_min, t_max, improved, t)
-        except TypeError:
-            st = 1
-        if st == 0:  # SF.OK
-            if code == 0 and residual <= RESIDUAL_TOL * (1.0 + wnorm):
-                return _tuple_new(TensionResult, (t, True, method, residual, [], "feasible", w,
-                                                  ""))
+        except (AttributeError, IndexError, TypeError):
+            st = 1  # SF.FALLBACK
+        if st == 0:  # SF.OK: feasible
+            return _tuple_new(TensionResult, (t, True, method, residual, [], "feasible", w, ""))
+        if st == 2:  # SF.INFEASIBLE
             return _result(t, code, method, residual, wnorm, t_min, t_max,
                            cable_names or tuple(f"c{i + 1}" for i in range(t.shape[0])), w)
     A = np.ascontiguousarray(np.asarray(W, dtype=float))
