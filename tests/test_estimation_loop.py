@@ -166,4 +166,4 @@ def test_lost_positive_definiteness_gives_nan_and_a_status() -> None:
     est.step(0.0, DT, meas, np.zeros(4), est.params, state, pack_robot(robot),
              np.zeros(est.workspace_size), out)
     assert np.all(np.isnan(out[:2 * n]))
-    assert state[N + N * N] != 0  # status code kept in the state
+    assert est.status_code(state) != 0  # status code kept in the state

@@ -68,5 +68,6 @@ def test_an_overflowing_covariance_stops_the_run_with_reason_and_time() -> None:
     sc = {**BASE, "duration": 0.2, "estimator": {"kind": "ekf", "accel_std": 1e160}}
     run = simulate(sc)
     term = run.termination
-    assert not term["completed"] and "estimate" in term["reason"]
+    assert not term["completed"] and "positive definiteness" in term["reason"]
+    assert term["message"].startswith("estimator ekf: innovation covariance")
     assert term["time"] < 0.01

@@ -77,10 +77,12 @@ class StopReason(IntEnum):
     BAD_COMMAND = 4
     INTERRUPTED = 5
     BAD_ESTIMATE = 6
+    COVARIANCE_NOT_PD = 7
 
 
 STOP_REASONS = ("completed", "non-finite state", "platform left the bounds", "cable length <= 0",
-                "non-finite command", "interrupted", "non-finite estimate")
+                "non-finite command", "interrupted", "non-finite estimate",
+                "estimator covariance lost positive definiteness")
 
 # ----------------------------------------------------------------------------- layouts
 
@@ -299,6 +301,9 @@ REF = Layout("ref", [
     ("pose_acc", "n", "m/s^2, rad/s^2", "its second derivative"),
 ])
 
+#: tones per measured channel of the sinusoidal sensor noise (``sensors.noise.kind: sinusoids``)
+NOISE_TONES = 5
+
 #: the sensor configuration ``sc``
 SENSOR = Layout("sc", [
     ("std", 8, "SI", "Gaussian noise standard deviation per measurement field (MEAS_FIELDS)"),
@@ -306,10 +311,18 @@ SENSOR = Layout("sc", [
     ("delay_steps", 1, "-", "delay in whole control periods"),
     ("lengths_from_encoders", 1, "-", "1: lengths and speeds from the motor encoders"),
     ("withheld", 8, "-", "1: the sensors do not provide this field (it reads NaN)"),
+    ("tone_amplitude", 8, "1 or SI", "sinusoidal noise amplitude per measurement field (0: "
+     "none; relative to the signal when tone_relative)"),
     ("quantum", "m", "rad", "motor-angle quantum 2 pi / ticks"),
+    ("tone_relative", 1, "-", "1: the sinusoidal noise is y (1 + a s), 0: y + a s"),
+    ("tone_dt", 1, "s", "control period (the noise at period k is sampled at t = k dt)"),
+    ("tone_freq", "15n + 25m", "Hz", "NOISE_TONES frequencies per measurement channel, "
+     "(3n + 5m, NOISE_TONES) row major"),
+    ("tone_phase", "15n + 25m", "rad", "their phases, same layout"),
 ])
 #: sensor-model switches: any of them non-zero leaves the ideal (copying) sensor path
 SENSOR_SWITCHES = SENSOR.offset("quantum")
+assert SENSOR.fields[-1].size == tuple(NOISE_TONES * c for c in MEAS.size_coef())
 
 #: the run status ``status``
 STATUS = Layout("status", [
@@ -325,7 +338,21 @@ STATUS = Layout("status", [
 ])
 STATUS_SIZE = STATUS.offset("slack_prev")
 
-#: one recorded row (then ``A`` controller aux signals, then the estimate if any)
+#: the tail of every built-in estimator's state (:mod:`cdprkit.estimation`): the loop reads
+#: ``status`` when the estimate stops being finite (:class:`StopReason`) and records the
+#: fields after it (:data:`EST_AUX_RECORDED`) as columns after the estimate
+EST_AUX = Layout("eaux", [
+    ("status", 1, "-", "estimator status code (0 ok; ``cdprkit.estimation.kalman.STATUS_TEXT``)"),
+    ("nis", 1, "-", "normalised innovation squared nu^T S^-1 nu of the last update (NaN when "
+     "the estimator has no innovation covariance)"),
+    ("innovation_norm", 1, "SI", "Euclidean norm of the innovation nu = z - h(x-) (the "
+     "sliding-mode observer: of its output error y - q^)"),
+])
+#: the estimator aux fields recorded (one column each, named as the field)
+EST_AUX_RECORDED = EST_AUX.names[1:]
+
+#: one recorded row (then ``A`` controller aux signals, then the estimate if any, then the
+#: estimator's :data:`EST_AUX_RECORDED` if it has them)
 RECORD = Layout("rec", [
     ("t", 1, "s", "time"),
     ("ref_pose", "n", "m, rad", "reference pose"),
@@ -378,6 +405,11 @@ SC_DELAY = SENSOR.offset("delay_steps")
 SC_FROM_ENCODERS = SENSOR.offset("lengths_from_encoders")
 SC_WITHHELD = SENSOR.offset("withheld")
 SC_QUANTUM = SENSOR.offset("quantum")
+SC_TONE_AMPLITUDE = SENSOR.offset("tone_amplitude")
+SC_TONE_RELATIVE = SENSOR.coef("tone_relative")
+SC_TONE_DT = SENSOR.coef("tone_dt")
+SC_TONE_FREQ = SENSOR.coef("tone_freq")
+SC_TONE_PHASE = SENSOR.coef("tone_phase")
 
 PC_PLANT = PLANT.offset("plant")
 PC_KIND = PLANT.offset("command_kind")
@@ -401,7 +433,7 @@ GEOM_PULLEY_RADIUS = GEOM.offset("pulley_radius")
 GEOM_PULLEY_FRAME = GEOM.offset("pulley_frame")
 GEOM_COLS = GEOM.size()
 
-LAYOUTS = (ROB, GEOM, PLANT, MEAS, REF, SENSOR, STATUS, RECORD)
+LAYOUTS = (ROB, GEOM, PLANT, MEAS, REF, SENSOR, STATUS, RECORD, EST_AUX)
 
 
 def layouts_markdown() -> str:
@@ -417,6 +449,6 @@ def layouts_markdown() -> str:
 if __name__ == "__main__":  # pragma: no cover
     print(layouts_markdown())
 
-__all__ = ["GEOM", "LAYOUTS", "MEAS", "MEAS_FIELDS", "PLANT", "RECORD", "REF", "ROB",
-           "SENSOR", "STATUS", "STOP_REASONS", "CommandKind", "Layout", "MotionCode",
-           "PlantCode", "StopReason", "at", "layouts_markdown"]
+__all__ = ["EST_AUX", "EST_AUX_RECORDED", "GEOM", "LAYOUTS", "MEAS", "MEAS_FIELDS", "NOISE_TONES",
+           "PLANT", "RECORD", "REF", "ROB", "SENSOR", "STATUS", "STOP_REASONS", "CommandKind",
+           "Layout", "MotionCode", "PlantCode", "StopReason", "at", "layouts_markdown"]

@@ -24,10 +24,11 @@ from pydantic import Field
 
 from ..dynamics._kernels import twist_from_pose_rate
 from ..errors import ConfigError
-from ..layouts import MEAS_POSE, MEAS_POSE_RATE, MEAS_TWIST, at
+from ..layouts import EST_AUX, MEAS_POSE, MEAS_POSE_RATE, MEAS_TWIST, StopReason, at
 from ..model.packing import pack_robot
 from . import _loopmodel as LM
 from .base import EstimatorConfig
+from .kalman import NON_FINITE, P_NOT_PD, S_NOT_PD, STATUS_TEXT
 
 Num = float | list[float]
 
@@ -129,7 +130,31 @@ def kalman_initial(cfg: KalmanConfig, robot: Any, meas: np.ndarray, fields: tupl
     p0 = _vec(cfg.p0_std, N, "p0_std")
     if not np.all(p0 < 1e150):  # p0^2 stays finite
         raise ConfigError(f"estimator.p0_std: the variances overflow (got {p0.max():g})")
-    return np.concatenate([x, np.diag(p0**2).ravel(), [0.0, 0.0], np.zeros(M)])
+    return np.concatenate([x, np.diag(p0**2).ravel(), np.zeros(M), aux_tail()])
+
+
+def aux_tail() -> np.ndarray:
+    """A fresh :data:`~cdprkit.layouts.EST_AUX` tail: status ok, NIS and innovation norm NaN
+    (no update yet)."""
+    return np.array([0.0, np.nan, np.nan])
+
+
+def aux_status(state: np.ndarray) -> int:
+    """The status code in the :data:`~cdprkit.layouts.EST_AUX` tail of ``state``."""
+    return int(state[state.shape[0] - EST_AUX.size() + EST_AUX.offset("status")])
+
+
+def kalman_failure(state: np.ndarray) -> tuple[StopReason, str] | None:
+    """The stop reason and text of a failed Kalman step (its status in the state's tail):
+    a covariance that lost positive definiteness ->
+    :attr:`~cdprkit.layouts.StopReason.COVARIANCE_NOT_PD`, a non-finite estimate ->
+    ``BAD_ESTIMATE``; None when the status is ok."""
+    code = aux_status(state)
+    if code in (S_NOT_PD, P_NOT_PD):
+        return StopReason.COVARIANCE_NOT_PD, STATUS_TEXT[code]
+    if code == NON_FINITE:
+        return StopReason.BAD_ESTIMATE, STATUS_TEXT[code]
+    return None
 
 
 @njit(cache=True, error_model="numpy")

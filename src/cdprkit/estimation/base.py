@@ -21,8 +21,15 @@ controller (:mod:`cdprkit.control.base`):
    ``out``, a measurement-layout vector the controller then reads: the raw fields it passes
    through and the fields it estimates (at least ``pose`` and ``pose_rate``). The loop
    records ``out``'s pose as ``<dof>_hat`` and its pose rate as ``v_<dof>_hat`` and stops the
-   run (reason "non-finite estimate") when they are not finite, e.g. after a covariance lost
-   positive-definiteness.
+   run when they are not finite, e.g. after a covariance lost positive-definiteness.
+
+Status hook and aux columns: an estimator whose state ends with the
+:data:`cdprkit.layouts.EST_AUX` block (status, NIS, innovation norm) sets
+:attr:`Estimator.aux_names` to the names of the last entries of its state the loop records
+(one column each, after the estimate: ``nis``, ``innovation_norm``), and implements
+:meth:`Estimator.failure`, which the loop calls when the estimate stops being finite: it
+gives the stop reason (e.g. :attr:`~cdprkit.layouts.StopReason.COVARIANCE_NOT_PD`) and the
+text of the run's ``termination.message``.
 
 An estimator declares the measurement fields it ``needs`` (refused, naming them, when the
 scenario's sensors do not provide them) and those it ``provides`` to the controller.
@@ -37,7 +44,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, ValidationError
 
 from ..errors import ConfigError, UnknownNameError
-from ..layouts import MEAS_FIELDS
+from ..layouts import MEAS_FIELDS, StopReason
 from ..model.robot import Robot
 
 
@@ -74,6 +81,8 @@ class Estimator:
     step: ClassVar[Callable[..., None]]
     needs: tuple[str, ...] = ("pose",)
     provides: tuple[str, ...] = ("pose", "pose_rate", "twist")
+    #: recorded signals: the last ``len(aux_names)`` entries of the state, one column each
+    aux_names: tuple[str, ...] = ()
 
     def __init__(self, config: EstimatorConfig | dict[str, Any], robot: Robot) -> None:
         if isinstance(config, dict):
@@ -98,6 +107,11 @@ class Estimator:
     def initial_state(self, meas: np.ndarray, ref: np.ndarray) -> np.ndarray:
         """A fresh state (S,) from the first measured sample ``meas`` and the reference."""
         return np.zeros(max(self.n_state, 1))
+
+    def failure(self, state: np.ndarray) -> tuple[StopReason, str] | None:
+        """Why the estimate in ``state`` stopped being finite: ``(stop reason, text)``, or
+        None when the estimator cannot tell (the run then stops with ``BAD_ESTIMATE``)."""
+        return None
 
     @property
     def compiled(self) -> bool:

@@ -4,10 +4,13 @@ Model: :mod:`cdprkit.estimation._loopmodel` (constant velocity in pose coordinat
 the selected fields among pose, pose rate and cable lengths, with the analytic length
 Jacobian ``-W^T G``). Each control period: predict over ``dt`` (``x = F x``,
 ``P = F P F^T + Q``), then the Joseph-form update of :func:`cdprkit.estimation.kalman.ekf_update`.
-State: ``[x (2n), P (2n x 2n), status, NIS, innovation (M)]``. When the innovation or the
-posterior covariance is not positive definite, or the estimate is not finite, the step writes
-NaN into the estimate and the status code (:data:`~cdprkit.estimation.kalman.STATUS_TEXT`)
-into the state: the loop then stops with "non-finite estimate" at that time.
+State: ``[x (2n), P (2n x 2n), innovation (M), status, NIS, |innovation|]`` (the last
+three the :data:`~cdprkit.layouts.EST_AUX` tail; NIS and the innovation norm are recorded).
+When the innovation or the posterior covariance is not positive definite, or the estimate is
+not finite, the step writes NaN into the estimate and the status code
+(:data:`~cdprkit.estimation.kalman.STATUS_TEXT`) into the state: the loop then stops at that
+time with "estimator covariance lost positive definiteness" (or "non-finite estimate"),
+through :meth:`EKF.failure`.
 """
 
 from __future__ import annotations
@@ -18,8 +21,16 @@ import numpy as np
 from numba import njit
 
 from .._views import view2d
+from ..layouts import EST_AUX, EST_AUX_RECORDED, StopReason
 from . import _loopmodel as LM
-from ._common import KalmanConfig, kalman_initial, kalman_setup, write_out
+from ._common import (
+    KalmanConfig,
+    aux_status,
+    kalman_failure,
+    kalman_initial,
+    kalman_setup,
+    write_out,
+)
 from .base import Estimator, register_estimator
 from .kalman import OK, ekf_predict, ekf_update, ekf_ws_size
 
@@ -39,8 +50,8 @@ def ekf_loop_step(t, dt, meas, cmd, params, state, rob, ws, out):
     N = 2 * n
     x = state[0:N]
     P = view2d(state[N:N + N * N], N, N)
-    st = N + N * N
-    innov = state[st + 2:st + 2 + M]
+    innov = state[N + N * N:N + N * N + M]
+    st = N + N * N + M  # the EST_AUX tail: status, nis, innovation_norm
     o = 0
     F = view2d(ws[o:o + N * N], N, N)
     o += N * N
@@ -67,6 +78,7 @@ def ekf_loop_step(t, dt, meas, cmd, params, state, rob, ws, out):
         code, nis = ekf_update(x, P, z, hx, H, R, ws[o:], innov)
         state[st] = code
         state[st + 1] = nis
+        state[st + 2] = np.sqrt(np.sum(innov * innov))
     if state[st] != OK:
         for i in range(N):
             x[i] = np.nan
@@ -77,6 +89,7 @@ def ekf_loop_step(t, dt, meas, cmd, params, state, rob, ws, out):
 class EKF(Estimator):
     """Extended Kalman filter on the constant-velocity pose model."""
 
+    aux_names = EST_AUX_RECORDED
     config_cls = EKFConfig
     step = staticmethod(ekf_loop_step)
 
@@ -86,15 +99,17 @@ class EKF(Estimator):
             self.config, self.robot, np.zeros(0))
         self.needs = self.fields
         N, M = 2 * n, self.M
-        self.n_state = N + N * N + 2 + M
+        self.n_state = N + N * N + M + EST_AUX.size()
         self.workspace_size = (2 * N * N + M * N + 2 * M + N
                                + max(ekf_ws_size(N, M), LM.h_ws_size(n, m)))
         return params
 
     def status_code(self, state: np.ndarray) -> int:
         """The filter's status code in ``state`` (0 ok; see ``kalman.STATUS_TEXT``)."""
-        N = 2 * self.robot.n_dof
-        return int(state[N + N * N])
+        return aux_status(state)
+
+    def failure(self, state: np.ndarray) -> tuple[StopReason, str] | None:
+        return kalman_failure(state)
 
     def initial_state(self, meas: np.ndarray, ref: np.ndarray) -> np.ndarray:
         return kalman_initial(self.config, self.robot, meas, self.fields, self.M)

@@ -7,7 +7,9 @@ cable ``length_``, ``speed_``, ``tension_``, ``motor_angle_``, ``motor_speed_``;
 columns are absent reads NaN. The command held over the previous period is the previous row's
 ``cmd_<cable>`` (the first row's for the first step). The estimator's step then runs row by
 row, exactly as in the loop, and the estimate is returned as ``<dof>_hat`` (pose) and
-``v_<dof>_hat`` (pose rate) columns.
+``v_<dof>_hat`` (pose rate) columns, followed by the estimator's recorded aux signals
+(:attr:`~cdprkit.estimation.base.Estimator.aux_names`: ``nis``, ``innovation_norm``), as the
+loop records them.
 """
 
 from __future__ import annotations
@@ -18,11 +20,10 @@ import numpy as np
 
 from ..dynamics._kernels import pose_rate_from_twist
 from ..errors import InputError
-from ..layouts import MEAS, MEAS_FIELDS
+from ..layouts import MEAS, MEAS_FIELDS, STOP_REASONS, StopReason
 from ..model.packing import pack_robot
 from ..model.robot import Robot
 from .base import Estimator
-from .kalman import STATUS_TEXT
 
 #: column prefix of each per-cable measurement field
 _CABLE_PREFIX = {"lengths": "length_", "speeds": "speed_", "tensions": "tension_",
@@ -69,8 +70,10 @@ def estimate_recorded(columns: list[str], data: np.ndarray, robot: Robot,
                       est: Estimator) -> tuple[list[str], np.ndarray, dict[str, Any]]:
     """Run ``est`` over the recorded rows; returns ``(columns, values, termination)``.
 
-    ``values`` (K, 2n) holds ``<dof>_hat`` then ``v_<dof>_hat``; after a non-finite
-    estimate the remaining rows are NaN and ``termination`` says when and why.
+    ``values`` (K, 2n + E) holds ``<dof>_hat``, ``v_<dof>_hat``, then the ``E``
+    :attr:`~cdprkit.estimation.base.Estimator.aux_names`; after a non-finite estimate the
+    remaining rows are NaN and ``termination`` says when and why (the estimator's
+    :meth:`~cdprkit.estimation.base.Estimator.failure`).
 
     Raises
     ------
@@ -100,25 +103,27 @@ def estimate_recorded(columns: list[str], data: np.ndarray, robot: Robot,
     state = est.initial_state(meas[0].copy(), np.zeros(3 * n))
     ws = np.zeros(est.workspace_size)
     out = np.zeros(meas.shape[1])
-    vals = np.full((data.shape[0], 2 * n), np.nan)
+    aux = tuple(getattr(est, "aux_names", ()))
+    E = len(aux)
+    vals = np.full((data.shape[0], 2 * n + E), np.nan)
     term = {"completed": True, "reason": "completed", "time": float(t[-1])}
     for k in range(data.shape[0]):
         dt = float(t[1] - t[0]) if k == 0 else float(t[k] - t[k - 1])
         cmd = cmds[max(k - 1, 0)].copy()
         est.step(float(t[k]), dt, meas[k].copy(), cmd, est.params, state, rob, ws, out)
         vals[k, :n] = out[0:n]
-        vals[k, n:] = out[n:2 * n]
-        if not np.all(np.isfinite(vals[k])):
+        vals[k, n:2 * n] = out[n:2 * n]
+        vals[k, 2 * n:] = state[state.shape[0] - E:]
+        if not np.all(np.isfinite(vals[k, :2 * n])):
             vals[k] = np.nan
-            reason = "non-finite estimate"
-            code = getattr(est, "status_code", None)
-            if code is not None:
-                c = int(code(state))
-                if 0 < c < len(STATUS_TEXT):
-                    reason += f" ({STATUS_TEXT[c]})"
+            found = est.failure(state)
+            reason = STOP_REASONS[StopReason.BAD_ESTIMATE if found is None else found[0]]
+            if found is not None:
+                reason += f" ({found[1]})"
             term = {"completed": False, "reason": reason, "time": float(t[k])}
             break
-    names = [f"{d}_hat" for d in robot.dof_names] + [f"v_{d}_hat" for d in robot.dof_names]
+    names = ([f"{d}_hat" for d in robot.dof_names] + [f"v_{d}_hat" for d in robot.dof_names]
+             + list(aux))
     return names, vals, term
 
 

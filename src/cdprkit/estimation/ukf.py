@@ -14,8 +14,16 @@ from numba import njit
 from pydantic import Field
 
 from .._views import view2d
+from ..layouts import EST_AUX, EST_AUX_RECORDED, StopReason
 from . import _loopmodel as LM
-from ._common import KalmanConfig, kalman_initial, kalman_setup, write_out
+from ._common import (
+    KalmanConfig,
+    aux_status,
+    kalman_failure,
+    kalman_initial,
+    kalman_setup,
+    write_out,
+)
 from .base import Estimator, register_estimator
 from .kalman import OK, merwe_weights, ukf_predict, ukf_update, ukf_ws_size
 
@@ -42,8 +50,8 @@ def ukf_loop_step(t, dt, meas, cmd, params, state, rob, ws, out):
     Wc = params[oe + 2 + 2 * N:oe + 3 + 4 * N]
     x = state[0:N]
     P = view2d(state[N:N + N * N], N, N)
-    st = N + N * N
-    innov = state[st + 2:st + 2 + M]
+    innov = state[N + N * N:N + N * N + M]
+    st = N + N * N + M  # the EST_AUX tail: status, nis, innovation_norm
     F = view2d(ws[0:N * N], N, N)
     Q = view2d(ws[N * N:2 * N * N], N, N)
     z = ws[2 * N * N:2 * N * N + M]
@@ -58,6 +66,7 @@ def ukf_loop_step(t, dt, meas, cmd, params, state, rob, ws, out):
             code, nis = ukf_update(LM.h_into, x, P, z, params, R, Wm, Wc, lam, ws[o:], innov)
         state[st] = code
         state[st + 1] = nis
+        state[st + 2] = np.sqrt(np.sum(innov * innov))
     if state[st] != OK:
         for i in range(N):
             x[i] = np.nan
@@ -68,6 +77,7 @@ def ukf_loop_step(t, dt, meas, cmd, params, state, rob, ws, out):
 class UKF(Estimator):
     """Unscented Kalman filter on the constant-velocity pose model."""
 
+    aux_names = EST_AUX_RECORDED
     config_cls = UKFConfig
     step = staticmethod(ukf_loop_step)
 
@@ -82,14 +92,16 @@ class UKF(Estimator):
             self.config, self.robot, extra, names)
         self.needs = self.fields
         M = self.M
-        self.n_state = N + N * N + 2 + M
+        self.n_state = N + N * N + M + EST_AUX.size()
         self.workspace_size = 2 * N * N + M + ukf_ws_size(N, M, 1, LM.h_ws_size(n, m))
         return params
 
     def status_code(self, state: np.ndarray) -> int:
         """The filter's status code in ``state`` (0 ok; see ``kalman.STATUS_TEXT``)."""
-        N = 2 * self.robot.n_dof
-        return int(state[N + N * N])
+        return aux_status(state)
+
+    def failure(self, state: np.ndarray) -> tuple[StopReason, str] | None:
+        return kalman_failure(state)
 
     def initial_state(self, meas: np.ndarray, ref: np.ndarray) -> np.ndarray:
         return kalman_initial(self.config, self.robot, meas, self.fields, self.M)

@@ -36,6 +36,7 @@ from ..layouts import (
     MEAS_MOTOR_ANGLES,
     MEAS_MOTOR_SPEEDS,
     MEAS_SPEEDS,
+    NOISE_TONES,
     RECORD,
     ROB_DRUM_RADIUS,
     ROB_GEAR_RATIO,
@@ -45,6 +46,11 @@ from ..layouts import (
     SC_QUANTIZE,
     SC_QUANTUM,
     SC_STD,
+    SC_TONE_AMPLITUDE,
+    SC_TONE_DT,
+    SC_TONE_FREQ,
+    SC_TONE_PHASE,
+    SC_TONE_RELATIVE,
     SC_WITHHELD,
     SENSOR_SWITCHES,
     ST_K_STOP,
@@ -105,8 +111,8 @@ def _normal(rng: np.ndarray) -> float:
 @njit(cache=True, inline="always", error_model="numpy")
 def sense(k: int, mt: np.ndarray, sc: np.ndarray, rob_c: np.ndarray, rng: np.ndarray,
           mbuf: np.ndarray, meas: np.ndarray) -> None:
-    """Sensor model: encoder quantisation, Gaussian noise per field, delay of whole periods,
-    fields the sensors do not provide (NaN).
+    """Sensor model: encoder quantisation, sinusoidal and Gaussian noise per field, delay of
+    whole periods, fields the sensors do not provide (NaN).
 
     ``sc`` (layout :data:`cdprkit.layouts.SENSOR`). Without any of them ``meas`` is a copy of
     the true signals ``mt`` (inlined, the common case); otherwise :func:`_sense_model` runs.
@@ -151,6 +157,9 @@ def _sense_model(k: int, mt: np.ndarray, sc: np.ndarray, rob_c: np.ndarray, rng:
     o = 0
     for f in range(8):
         size = at(MEAS_FIELD_SIZES[f], n, m)
+        a = sc[SC_TONE_AMPLITUDE + f]
+        if a > 0.0 and sc[SC_WITHHELD + f] == 0.0:
+            _tones(k, o, size, a, sc, n, m, row)
         s = sc[SC_STD + f]
         if s > 0.0:
             for j in range(o, o + size):
@@ -167,6 +176,30 @@ def _sense_model(k: int, mt: np.ndarray, sc: np.ndarray, rob_c: np.ndarray, rng:
             for j in range(o, o + size):
                 meas[j] = np.nan
         o += size
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _tones(k: int, o: int, size: int, a: float, sc: np.ndarray, n: int, m: int,
+           row: np.ndarray) -> None:
+    """Sinusoidal noise of amplitude ``a`` on channels ``o <= c < o + size`` of ``row`` at
+    ``t = k dt``: ``s_c = (1 / T) sum_j sin(2 pi f_cj t + phi_cj)`` (``T`` =
+    :data:`~cdprkit.layouts.NOISE_TONES`), ``y (1 + a s_c)`` (relative) or ``y + a s_c``;
+    the value of :func:`cdprkit.dynamics.underactuated.sinusoid_noise` at sample ``k``."""
+    dt = sc[at(SC_TONE_DT, n, m)]
+    rel = sc[at(SC_TONE_RELATIVE, n, m)] > 0.0
+    of = at(SC_TONE_FREQ, n, m)
+    op = at(SC_TONE_PHASE, n, m)
+    t = k * dt
+    for c in range(o, o + size):
+        s = 0.0
+        for j in range(NOISE_TONES):
+            s += np.sin(2 * np.pi * sc[of + c * NOISE_TONES + j] * t
+                        + sc[op + c * NOISE_TONES + j])
+        s = s / NOISE_TONES
+        if rel:
+            row[c] = row[c] * (1.0 + a * s)
+        else:
+            row[c] = row[c] + a * s
 
 
 # the loop's plant: the cable family's kernels (:mod:`cdprkit.dynamics.cable_family`),
@@ -218,10 +251,16 @@ def post_step(k: int, row: int, t: float, dt: float, nsub: int, method: int, x: 
               out: np.ndarray, cmd_prev: np.ndarray, ref: np.ndarray, wext: np.ndarray,
               rob_p: np.ndarray, pc: np.ndarray, pws: np.ndarray, iws: np.ndarray,
               mt: np.ndarray, rec: np.ndarray, status: np.ndarray, do_record: bool,
-              emeas: np.ndarray, has_est: bool) -> int:
+              emeas: np.ndarray, has_est: bool, estate: np.ndarray,
+              xdist: np.ndarray) -> int:
     """Record row ``row`` (if ``do_record``) and integrate over one control period; ``mt``
     the true signals of ``x_k`` from :func:`pre_step` (the recorded motor angles and
-    speeds), ``emeas`` the estimate (recorded after the aux signals when ``has_est``)."""
+    speeds), ``emeas`` the estimate (recorded after the aux signals when ``has_est``), then
+    the last ``E`` entries of the estimator state ``estate`` (its
+    :data:`~cdprkit.layouts.EST_AUX_RECORDED`), ``E`` the columns left in the row.
+
+    ``xdist`` (S,) or (0,): the state disturbance ``tau_d`` (``disturbance: {kind: state}``),
+    added after the integration as ``x_{k+1} = x(t_k + dt) + dt tau_d``."""
     n = int(rob_p[1])
     m = int(rob_p[2])
     A = out.shape[0] - m
@@ -249,8 +288,15 @@ def post_step(k: int, row: int, t: float, dt: float, nsub: int, method: int, x: 
             for a in range(n):
                 r[e + a] = emeas[a]
                 r[e + n + a] = emeas[n + a]
+            e += 2 * n
+            E = r.shape[0] - e
+            S = estate.shape[0]
+            for j in range(E):
+                r[e + j] = estate[S - E + j]
         status[ST_ROWS] = row + 1
     plant_advance(x, dt / nsub, nsub, method, out, wext, rob_p, pc, pws, iws)
+    for j in range(xdist.shape[0]):
+        x[j] += dt * xdist[j]
     return OK
 
 
@@ -279,21 +325,22 @@ def no_estimator(t, dt, meas, cmd, params, state, rob, ws, out):
 
 _RUN_SIG = _I(STEP_TYPE, STEP_TYPE, types.boolean, _I, _I, _F, _I, _I, _I, _A1, _A1, _A1, _A1,
               _A1, _A1, _A1, _A2, _A2, _A1, _A1, _A1, _A1, _A2, _U1, _A1, _A1, _A1, _A2, _A2,
-              _A1, _A1, _A1, _A1, _A1)
+              _A1, _A1, _A1, _A1, _A1, _A1)
 _BATCH_SIG = types.void(STEP_TYPE, STEP_TYPE, types.boolean, _I, _F, _I, _I, _I, _A2, _A2, _A2,
                         _A2, _A2, _A1, _A2, _A2, _A3, _A2, _U1, _A2, _I, _I, _I, _I, _A3, _A2,
-                        _A2, _A2, _I)
+                        _A2, _A2, _I, _A2)
 
 
 def _run_steps(step, est, has_est: bool, k0: int, k1: int, dt: float, nsub: int, method: int,
                rec_every: int, x, cstate, params, rob_p, rob_c, pc, sc, refs, wext, cmd_prev,
                out, mt, meas, mbuf, rng, cws, pws, iws, bounds, rec, status, eparams, estate,
-               ews, emeas) -> int:
+               ews, emeas, xdist) -> int:
     """The compiled loop over control periods ``k0 <= k < k1`` (row ``(k - k0) // rec_every``).
 
     ``step`` is the controller's numba step function, ``est`` the estimator's (called only
     when ``has_est``; its output ``emeas`` is then what the controller reads). Returns the
-    stop reason (0 when all periods ran).
+    stop reason (0 when all periods ran). ``xdist`` the state disturbance (see
+    :func:`post_step`).
     """
     # no reference counting inside the loop and its callees (the caller owns every array)
     x, cstate, params, rob_p, rob_c = borrow(x), borrow(cstate), borrow(params), \
@@ -305,6 +352,7 @@ def _run_steps(step, est, has_est: bool, k0: int, k1: int, dt: float, nsub: int,
         borrow(rec)
     status, eparams, estate, ews, emeas = borrow(status), borrow(eparams), borrow(estate), \
         borrow(ews), borrow(emeas)
+    xdist = borrow(xdist)
     plant_setup(rob_p, pc, pws)  # the plant's evaluation path, once per run (chunk)
     row = 0
     phase = 0  # (k - k0) % rec_every, without a division per period
@@ -323,7 +371,8 @@ def _run_steps(step, est, has_est: bool, k0: int, k1: int, dt: float, nsub: int,
         else:
             step(t, dt, meas, refs[k], params, cstate, rob_c, cws, out)
         code = post_step(k, row, t, dt, nsub, method, x, out, cmd_prev, refs[k], wext[k],
-                         rob_p, pc, pws, iws, mt, rec, status, phase == 0, emeas, has_est)
+                         rob_p, pc, pws, iws, mt, rec, status, phase == 0, emeas, has_est,
+                         estate, xdist)
         if code != OK:
             return code
         phase += 1
@@ -363,10 +412,11 @@ def _variant_scratch(D: int, S: int, n_meas: int, n_out: int, cws_size: int, pws
 def run_batch(step, est, has_est: bool, K: int, dt: float, nsub: int, method: int,
               rec_every: int, X, CS, P, ROBP, ROBC, pc, SC, refs, WEXT, CMD0, RNG, bounds,
               n_meas: int, n_out: int, cws_size: int, pws_size: int, REC, STATUS, EP, ES,
-              ews_size: int) -> None:
+              ews_size: int, XD) -> None:
     """``N`` independent runs in parallel (variant ``j`` = row ``j`` of every batched input;
     ``CMD0`` (N, m) the commands held before ``t = 0``; ``WEXT`` (N, K, n), or (1, K, n) when
-    the variants share one disturbance); scratch allocated once per variant.
+    the variants share one disturbance; ``XD`` (N, S) or (N, 0) the state disturbances);
+    scratch allocated once per variant.
     ``step`` as in :data:`run_steps`."""
     N = X.shape[0]
     S = X.shape[1]
@@ -378,14 +428,14 @@ def run_batch(step, est, has_est: bool, K: int, dt: float, nsub: int, method: in
         run_steps(step, est, has_est, 0, K, dt, nsub, method, rec_every, X[j], CS[j], P[j],
                   ROBP[j], ROBC[j], pc, SC[j], refs, WEXT[j % WEXT.shape[0]], cmd_prev, out, mt,
                   meas, mbuf,
-                  rng, cws, pws, iws, bounds, REC[j], STATUS[j], EP[j], ES[j], ews, emeas)
+                  rng, cws, pws, iws, bounds, REC[j], STATUS[j], EP[j], ES[j], ews, emeas, XD[j])
 
 
 @njit(parallel=True, nogil=True, error_model="numpy")
 def run_batch_specialised(step, est, has_est: bool, K: int, dt: float, nsub: int, method: int,
                           rec_every: int, X, CS, P, ROBP, ROBC, pc, SC, refs, WEXT, CMD0, RNG,
                           bounds, n_meas: int, n_out: int, cws_size: int, pws_size: int, REC,
-                          STATUS, EP, ES, ews_size: int) -> None:
+                          STATUS, EP, ES, ews_size: int, XD) -> None:
     """:func:`run_batch` specialised on the step (see :data:`run_steps_specialised`)."""
     N = X.shape[0]
     S = X.shape[1]
@@ -398,7 +448,7 @@ def run_batch_specialised(step, est, has_est: bool, K: int, dt: float, nsub: int
                               CS[j], P[j], ROBP[j], ROBC[j], pc, SC[j], refs,
                               WEXT[j % WEXT.shape[0]],
                               cmd_prev, out, mt, meas, mbuf, rng, cws, pws, iws, bounds,
-                              REC[j], STATUS[j], EP[j], ES[j], ews, emeas)
+                              REC[j], STATUS[j], EP[j], ES[j], ews, emeas, XD[j])
 
 
 class FamilyLoops:

@@ -29,10 +29,12 @@ from ..control.python_object import build_python_controller, python_object_name
 from ..dynamics import _kernels as DK
 from ..dynamics.family import robot_family
 from ..dynamics.integrators import SOLVE_IVP, method_code, step_solve_ivp
+from ..dynamics.underactuated import noise_tones
 from ..errors import CdprError, ConfigError, SimulationError
 from ..estimation.base import build_estimator
 from ..layouts import (
     MEAS_FIELDS,
+    NOISE_TONES,
     SC_DELAY,
     SENSOR,
     ST_K_STOP,
@@ -79,6 +81,8 @@ class Prepared:
     family: Any = None  # the plant family (cdprkit.dynamics.family.PlantFamily)
     pws_size: int = 0
     iws_size: int = 0
+    #: (S,) state disturbance ``tau_d`` added as ``dt tau_d`` per period, or (0,) for none
+    xdist: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
 
     def param_paths(self) -> list[str]:
         """The names :meth:`with_params` accepts: ``controller.<field>`` for every numeric
@@ -223,16 +227,48 @@ def _updated(obj: Any, changes: dict[str, Any], robot: Robot, section: str,
 
 
 
-def _sensor_vector(sc_cfg: Any, robot: Robot) -> np.ndarray:
-    """The sensor configuration ``sc`` (layout :data:`cdprkit.layouts.SENSOR`)."""
+def _sensor_vector(sc_cfg: Any, robot: Robot, dt: float) -> np.ndarray:
+    """The sensor configuration ``sc`` (layout :data:`cdprkit.layouts.SENSOR`).
+
+    Sinusoidal noise (``noise.kind: sinusoids``): the tones of
+    :func:`~cdprkit.dynamics.underactuated.noise_tones` for the ``3n + 5m`` channels of the
+    measurement vector from ``sensors.seed``, so that channel ``c`` at period ``k`` reads
+    ``y (1 + a s[k, c])`` with ``s = sinusoid_noise(K, 3n + 5m, dt, band, NOISE_TONES,
+    seed)``.
+    """
     nz = sc_cfg.noise
     provided = _provided(sc_cfg)
+    n, m = robot.n_dof, robot.n_cables
+    nm = meas_size(n, m)
+    freq, phase = np.zeros((nm, NOISE_TONES)), np.zeros((nm, NOISE_TONES))
+    amp = np.zeros(len(MEAS_FIELDS))
+    if nz.kind == "sinusoids":
+        freq, phase = noise_tones(nm, tuple(nz.band), NOISE_TONES, sc_cfg.seed)
+        on = MEAS_FIELDS if nz.fields is None else tuple(nz.fields)
+        amp = np.array([nz.amplitude if f in on else 0.0 for f in MEAS_FIELDS])
     return SENSOR.pack(
-        robot.n_dof, robot.n_cables, std=[getattr(nz, f) for f in MEAS_FIELDS],
+        n, m, std=[getattr(nz, f) for f in MEAS_FIELDS],
         quantize=float(sc_cfg.quantize_encoders), delay_steps=float(sc_cfg.delay_steps),
         lengths_from_encoders=float(sc_cfg.lengths_from_encoders),
-        withheld=[0.0 if f in provided else 1.0 for f in MEAS_FIELDS],
-        quantum=2 * np.pi / np.asarray(robot.encoder_ticks, float))
+        withheld=[0.0 if f in provided else 1.0 for f in MEAS_FIELDS], tone_amplitude=amp,
+        quantum=2 * np.pi / np.asarray(robot.encoder_ticks, float),
+        tone_relative=float(nz.relative), tone_dt=dt, tone_freq=freq, tone_phase=phase)
+
+
+def _state_disturbance(sc: Scenario, n: int, S: int) -> np.ndarray:
+    """``tau_d`` (S,) of ``disturbance: {kind: state, lambda: ...}`` on the plant state
+    ``[pose (n), twist (n), ...]`` (zero on the plant's other states), or (0,) for none;
+    ``lambda`` one number (seed 001's ``tau_d = lambda 1``) or ``2n`` values."""
+    d = sc.disturbance
+    if d.kind != "state":
+        return np.zeros(0)
+    lam = np.atleast_1d(np.asarray(d.lambda_, float))
+    if lam.shape[0] not in (1, 2 * n):
+        raise ConfigError(f"disturbance.lambda: expected one number or {2 * n} values (pose, "
+                          f"then twist), got {lam.shape[0]}")
+    out = np.zeros(S)
+    out[:2 * n] = lam
+    return out
 
 
 def _provided(sc_cfg: Any) -> tuple[str, ...]:
@@ -420,7 +456,8 @@ def prepare(scenario: Scenario | dict[str, Any], robot: Robot | None = None,
     est = build_estimator(sc.estimator, robot)
     _check_needs(ctrl, est, _provided(sc.sensors))
     dt = 1.0 / sc.control_rate
-    K = _periods(sc, n, m, len(ctrl.aux_names) + (0 if est is None else 2 * n))
+    K = _periods(sc, n, m, len(ctrl.aux_names) + (
+        0 if est is None else 2 * n + len(getattr(est, "aux_names", ()))))
     times = np.arange(K) * dt
     refs = np.ascontiguousarray(_reference(sc, robot, times))
     q0 = np.asarray(sc.initial.pose, float) if sc.initial.pose is not None else refs[0, :n]
@@ -443,7 +480,7 @@ def prepare(scenario: Scenario | dict[str, Any], robot: Robot | None = None,
                               "LENGTH)")
     fam = robot_family(robot)
     plant = fam.prepare(robot, sc, q0, nu0, kind, dt)
-    scv = _sensor_vector(sc.sensors, robot)
+    scv = _sensor_vector(sc.sensors, robot, dt)
     span = robot.upper - robot.lower
     marg = sc.stop.bounds_margin * span
     bounds = np.ascontiguousarray(np.stack([robot.lower - marg, robot.upper + marg]))
@@ -470,12 +507,13 @@ def prepare(scenario: Scenario | dict[str, Any], robot: Robot | None = None,
                  eparams, estate0.copy(), rob_c, np.zeros(max(int(est.workspace_size), 1)),
                  seen)
         meas0 = seen
-        cols += estimate_columns(robot.dof_names)
+        cols += estimate_columns(robot.dof_names) + list(getattr(est, "aux_names", ()))
     cstate0 = np.ascontiguousarray(ctrl.initial_state(meas0, refs[0]), dtype=np.float64)
     return Prepared(sc, robot, ctrl, dt, K, plant.nsub, method_code(sc.plant.integrator), x0,
                     cstate0, np.ascontiguousarray(ctrl.params, dtype=np.float64), rob_p, rob_c,
                     pc, scv, refs, wext, bounds, sc.sensors.seed, cols, cmd0, est, eparams,
-                    estate0, meas0, raw_meas0, fam, plant.ws_size, plant.iws_size)
+                    estate0, meas0, raw_meas0, fam, plant.ws_size, plant.iws_size,
+                    _state_disturbance(sc, n, x0.shape[0]))
 
 
 
@@ -528,15 +566,38 @@ def _versions() -> tuple[str, str]:
     return cdpr_version, numba.__version__
 
 
+def _estimator_stop(p: Prepared, status: np.ndarray, est_state: np.ndarray) -> str | None:
+    """The estimator status hook: after a stop for a non-finite estimate, ask the estimator
+    why (``Estimator.failure(state)``); a covariance that lost positive definiteness turns
+    the reason into :attr:`~cdprkit.layouts.StopReason.COVARIANCE_NOT_PD` (in ``status``).
+    Returns the message naming the estimator, what failed and when (None otherwise)."""
+    if int(status[ST_REASON]) != L.BAD_ESTIMATE or p.estimator is None:
+        return None
+    hook = getattr(p.estimator, "failure", None)
+    found = hook(est_state) if callable(hook) else None
+    t = float(status[ST_K_STOP] * p.dt)
+    kind = getattr(p.estimator.config, "kind", type(p.estimator).__name__)
+    if found is None:
+        return f"estimator {kind}: non-finite estimate at t = {t:.6g} s"
+    reason, text = found
+    status[ST_REASON] = int(reason)
+    return f"estimator {kind}: {text} at t = {t:.6g} s"
+
+
 def _metadata(p: Prepared, status: np.ndarray, periods: int,
-              interrupted: bool) -> dict[str, Any]:
-    """Run metadata; ``periods`` the control periods simulated (recorded or not)."""
+              interrupted: bool, message: str | None = None) -> dict[str, Any]:
+    """Run metadata; ``periods`` the control periods simulated (recorded or not); ``message``
+    says more about the stop (the estimator's, :func:`_estimator_stop`)."""
     cdpr_version, numba_version = _versions()
     reason = L.INTERRUPTED if interrupted else int(status[ST_REASON])
     if reason in (L.OK, L.INTERRUPTED):  # the last period simulated
         t_end = (periods - 1) * p.dt if periods else 0.0
     else:  # the period whose state (or command) stopped the run
         t_end = float(status[ST_K_STOP] * p.dt)
+    term = {"reason": L.REASONS[reason], "completed": reason == L.OK, "time": t_end,
+            "steps": periods}
+    if message is not None and not interrupted:
+        term["message"] = message
     return {
         "scenario": p.scenario.model_dump(mode="json"),
         "robot": p.robot.name,
@@ -548,8 +609,7 @@ def _metadata(p: Prepared, status: np.ndarray, periods: int,
         "command_kind": int(p.controller.kind),
         "events": {"slack_events": int(status[2]), "slack_cable_steps": int(status[3]),
                    "above_t_max_steps": int(status[4]), "below_t_min_steps": int(status[5])},
-        "termination": {"reason": L.REASONS[reason], "completed": reason == L.OK,
-                        "time": t_end, "steps": periods},
+        "termination": term,
     }
 
 
@@ -660,7 +720,7 @@ def run_prepared(p: Prepared, *, compiled: bool | None = None, chunk_steps: int 
                 code = loop_fn(step, est_step, p.has_est, k0, k1, p.dt, p.nsub, p.method, 1, x,
                                cst, p.params, p.rob_p, p.rob_c, p.pc, p.sc, p.refs, p.wext,
                                cmd_prev, out, mt, meas, mbuf, rng, cws, pws, iws, p.bounds,
-                               rec, status, p.eparams, est_state, ews, emeas)
+                               rec, status, p.eparams, est_state, ews, emeas, p.xdist)
             else:
                 code = _python_steps(loops, step, est_step, k0, k1, p, x, cst, cmd_prev, out,
                                      mt, meas, mbuf, rng, cws, pws, iws, rec, status,
@@ -683,7 +743,8 @@ def run_prepared(p: Prepared, *, compiled: bool | None = None, chunk_steps: int 
     if interrupted and on_interrupt == "raise" and (cancel is None or not cancel.is_set()):
         raise KeyboardInterrupt
     data = np.concatenate(parts) if parts else np.zeros((0, ncol))
-    return Run(p.columns, data, _metadata(p, status, data.shape[0], interrupted))
+    message = _estimator_stop(p, status, est_state)
+    return Run(p.columns, data, _metadata(p, status, data.shape[0], interrupted, message))
 
 
 def _python_steps(loops: Any, step: Callable[..., None], est_step: Callable[..., None],
@@ -714,11 +775,14 @@ def _python_steps(loops: Any, step: Callable[..., None], est_step: Callable[...,
         step(t, p.dt, seen, p.refs[k], p.params, cst, p.rob_c, cws, out)
         code = loops.post_step(k, k - k0, t, p.dt, p.nsub, p.method, x, out, cmd_prev,
                                p.refs[k], p.wext[k], p.rob_p, p.pc, pws, iws, mt, rec, status,
-                               True, emeas, p.has_est)
+                               True, emeas, p.has_est, est_state, p.xdist)
         if code != L.OK:
             return code
         if ivp:  # post_step recorded but did not step; the period with scipy
+            nd = p.xdist.shape[0]  # post_step added dt tau_d: add it after the period
+            x[:nd] -= p.dt * p.xdist
             x[:] = step_solve_ivp(x, p.dt, out[:m].copy(), p.wext[k], p.rob_p, p.pc)
+            x[:nd] += p.dt * p.xdist
     return L.OK
 
 
@@ -782,14 +846,21 @@ def simulate_batch(variants: Sequence[Scenario | dict[str, Any] | Prepared], *,
     batch_fn = loops.run_batch if pointers else loops.run_batch_specialised()
     n = p0.robot.n_dof
     ews_size = max(int(getattr(p0.estimator, "workspace_size", 1)), 1)
+    ES = stack("estate0")
+    # state disturbances: (N, S) when any variant has one (zero rows for the others)
+    XD = np.zeros((N, X.shape[1] if any(q.xdist.shape[0] for q in preps) else 0))
+    for j, q in enumerate(preps):
+        XD[j, :q.xdist.shape[0]] = q.xdist
     batch_fn(step, est_step, p0.has_est, p0.K, p0.dt, p0.nsub, p0.method, record_every, X,
              stack("cstate0"), stack("params"), stack("rob_p"), stack("rob_c"), p0.pc, SC,
              p0.refs, WEXT, stack("cmd0"), RNG, p0.bounds, meas_size(n, m), p0.n_out,
              max(int(p0.controller.workspace_size), 1), p0.pws_size, REC, STATUS,
-             stack("eparams"), stack("estate0"), ews_size)
+             stack("eparams"), ES, ews_size, XD)
     out = []
     for j, q in enumerate(preps):
         nr = int(STATUS[j, ST_ROWS])
         periods = q.K if STATUS[j, ST_REASON] == L.OK else int(STATUS[j, ST_K_STOP])
-        out.append(Run(q.columns, REC[j, :nr].copy(), _metadata(q, STATUS[j], periods, False)))
+        message = _estimator_stop(q, STATUS[j], ES[j])
+        out.append(Run(q.columns, REC[j, :nr].copy(),
+                       _metadata(q, STATUS[j], periods, False, message)))
     return out

@@ -89,8 +89,12 @@ def _refuse_non_finite(value: dict[str, Any] | None) -> None:
         raise field_error(loc, f"must be a finite number (got {v!r})")
 
 
+_WRENCH_FIELDS = ("wrench", "start", "stop", "amplitude", "frequency", "file")
+
+
 class Disturbance(_Strict):
-    """External wrench (N, N m; world frame; gravity excluded) on the platform, the sum of:
+    """``kind: wrench`` (default): external wrench (N, N m; world frame; gravity excluded) on
+    the platform, the sum of:
 
     * ``wrench`` during ``[start, stop)`` (``stop`` > ``start``; default ``.inf``: never
       stops);
@@ -99,7 +103,20 @@ class Disturbance(_Strict):
       increasing), then one column per DOF in the robot's DOF order (``t,fx,fy`` for a planar
       point mass), interpolated linearly in time and zero before the first and after the last
       row; a relative path is relative to the scenario file (:func:`load_scenario`).
+
+    ``kind: state``: seed 001's disturbance on the state (sec. 5), ``tau_d = lambda 1``
+    added to the plant state ``[pose, twist]`` as ``dt tau_d`` after every control period
+    (``x_{k+1} = x(t_k + dt) + dt tau_d``); ``lambda`` one number or ``2n`` values (pose
+    then twist; m/s, rad/s on the pose, m/s^2, rad/s^2 on the twist).
     """
+
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, populate_by_name=True,
+                              serialize_by_alias=True)
+    kind: Literal["wrench", "state"] = Field(
+        "wrench", description="wrench: a force on the platform; state: tau_d on the state")
+    lambda_: float | list[float] | None = Field(
+        None, alias="lambda", description="kind state: tau_d = lambda 1 (one number or 2n "
+        "values; SI per second)")
 
     wrench: list[float] | None = Field(
         None, description="Constant wrench, one value per DOF (N, N m).")
@@ -120,14 +137,53 @@ class Disturbance(_Strict):
 
     @model_validator(mode="after")
     def _window(self) -> Disturbance:
+        if self.kind == "state":
+            if self.lambda_ is None:
+                raise field_error(("lambda",), "kind state needs lambda (one number or 2n "
+                                  "values, SI per second)")
+            defaults = type(self).model_fields
+            given = [f for f in _WRENCH_FIELDS if getattr(self, f) != defaults[f].default]
+            if given:
+                raise field_error((given[0],), "applies to kind wrench; this disturbance is "
+                                  "kind state (give lambda only)")
+        elif self.lambda_ is not None:
+            raise field_error(("lambda",), "applies to kind state (add kind: state)")
         if self.stop <= self.start:
             raise field_error(("stop",), f"must be greater than disturbance.start = "
                               f"{self.start:g} s (got {self.stop:g})")
         return self
 
 
+_NOISE_STD_FIELDS = ("pose", "pose_rate", "twist", "lengths", "speeds", "tensions",
+                     "motor_angles", "motor_speeds")
+_SINUSOID_FIELDS = ("band", "amplitude", "relative", "fields")
+MeasField = Literal["pose", "pose_rate", "twist", "lengths", "speeds", "tensions",
+                    "motor_angles", "motor_speeds"]
+
+
 class Noise(_Strict):
-    """Gaussian noise standard deviations per measured field (SI)."""
+    """Measurement noise.
+
+    ``kind: gaussian`` (default): Gaussian noise, a standard deviation per measured field (SI).
+
+    ``kind: sinusoids`` (seed 001, sec. 5.2): on every measured channel ``c`` of the fields
+    ``fields`` (default: all), the mean ``s_c`` of :data:`~cdprkit.layouts.NOISE_TONES`
+    sinusoids with frequencies uniform in ``band`` (Hz) and phases uniform in ``[0, 2 pi)``,
+    drawn per channel from ``sensors.seed``; the channel reads ``y (1 + amplitude s_c)``
+    (``relative``, the default) or ``y + amplitude s_c`` (SI). Tones above half the
+    control rate alias (:func:`cdprkit.dynamics.underactuated.aliased_frequency`).
+    """
+
+    kind: Literal["gaussian", "sinusoids"] = Field(
+        "gaussian", description="gaussian (standard deviations per field) or sinusoids")
+    band: list[float] = Field(
+        default_factory=lambda: [10.0, 140.0],
+        description="kind sinusoids: [low, high] Hz of the tone frequencies")
+    amplitude: float | None = Field(None, ge=0, description="kind sinusoids: the amplitude a "
+                                    "(1 when relative, else SI)")
+    relative: bool = Field(True, description="kind sinusoids: y (1 + a s) (else y + a s)")
+    fields: list[MeasField] | None = Field(
+        None, description="kind sinusoids: measured fields with this noise; default all")
 
     pose: float = Field(0.0, ge=0, description="m or rad, per pose component")
     pose_rate: float = Field(0.0, ge=0, description="m/s or rad/s, per pose-rate component")
@@ -137,6 +193,29 @@ class Noise(_Strict):
     tensions: float = Field(0.0, ge=0, description="N, per cable tension")
     motor_angles: float = Field(0.0, ge=0, description="rad, per motor angle")
     motor_speeds: float = Field(0.0, ge=0, description="rad/s, per motor speed")
+
+    @model_validator(mode="after")
+    def _kind_fields(self) -> Noise:
+        if self.kind == "sinusoids":
+            std = [f for f in _NOISE_STD_FIELDS if getattr(self, f) != 0.0]
+            if std:
+                raise field_error((std[0],), "a Gaussian standard deviation applies to kind "
+                                  "gaussian; this noise is kind sinusoids (band, amplitude, "
+                                  "relative, fields)")
+            if len(self.band) != 2 or not 0.0 <= self.band[0] <= self.band[1]:
+                raise field_error(("band",), f"expected [low, high] Hz with 0 <= low <= "
+                                  f"high, got {self.band}")
+            if self.amplitude is None:
+                raise field_error(("amplitude",), "kind sinusoids needs an amplitude (0.03: "
+                                  "+-3 % of the signal when relative)")
+        else:
+            defaults = type(self).model_fields
+            extra = [f for f in _SINUSOID_FIELDS
+                     if getattr(self, f) != defaults[f].get_default(call_default_factory=True)]
+            if extra:
+                raise field_error((extra[0],), "applies to kind sinusoids (add kind: "
+                                  "sinusoids)")
+        return self
 
 
 class Sensors(_Strict):
