@@ -85,6 +85,21 @@ def test_seed_jacobian_matches_central_differences(seed_model) -> None:
     assert np.abs(F[6:, :6]).max() > 0.1  # the dynamics rows are not trivial
 
 
+def test_analytic_seed_jacobian_equals_the_complex_step_of_the_whole_model(seed_model) -> None:
+    """The analytic cable-wrench Jacobian (``jacobian_into``) against the complex step of the
+    whole acceleration (exact to rounding) over random states, tensions and poses."""
+    r, mv, _ = seed_model
+    rng = np.random.default_rng(4)
+    for _ in range(40):
+        x = np.r_[r.home_pose + rng.normal(0, [0.1] * 3 + [0.4] * 3), rng.normal(0, 1, 6)]
+        u = rng.uniform(5.0, 200.0, 4)
+        F, Fc = np.zeros((12, 12)), np.zeros((12, 12))
+        U.jacobian_into(x, u, TE, mv, F, np.zeros(1))
+        U.jacobian_complex_step_into(x, u, TE, mv, Fc, np.zeros(1))
+        np.testing.assert_allclose(F, Fc, rtol=0, atol=1e-13 * np.abs(Fc).max())
+        assert np.abs(F[9:, 9:] - np.eye(3)).max() > 0  # the rate partials are not trivial
+
+
 def test_ustar_holds_the_symmetric_home_pose(seed_model) -> None:
     r, mv, u = seed_model
     a = np.zeros(6)

@@ -24,8 +24,11 @@ Discrete model (:func:`euler_step_into`): ``x_{k+1} = x_k + Te [q_dot_k ; q_ddot
 + Te tau_d``, with the disturbance ``tau_d`` (12,) of sec. 5 (``tau_d = lambda 1_12``,
 :func:`state_disturbance`). Its Jacobian ``F = I + Te df/dx`` (:func:`jacobian_into`) is
 exact to rounding: the kinematic rows are written analytically and the acceleration rows
-are the complex-step derivative (Squire & Trapp, *SIAM Review* 40(1), 1998) of the same
-compiled equations (no subtractive cancellation; the step is 1e-30).
+are the analytic derivative of the cable wrench through the rotational equations plus the
+complex-step derivative (Squire & Trapp, *SIAM Review* 40(1), 1998) of the rotational
+part at a fixed torque (no subtractive cancellation; the step is 1e-30);
+:func:`jacobian_complex_step_into` (the complex step of the whole acceleration) is its
+oracle.
 
 Control law u* (sec. 4, eqs. 21-22, :func:`ustar_into`): computed torque on the estimate,
 ``Q* = M_q(q^) (Kp (q_d - q^) - Kd q_dot^) + C(q^, q_dot^) q_dot^ + G(q^)``, then
@@ -85,6 +88,59 @@ def model_vector(robot: Robot) -> np.ndarray:
         np.asarray(robot.attachments).ravel()]), dtype=np.float64)
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _rot_accel(ca, sa, cb, sb, cg, sg, v3, v4, v5, t0, t1, t2, mv):
+    """Euler-angle accelerations (3 scalars) at the angles of cosines / sines ``ca .. sg``
+    and rates ``v3 .. v5`` under the torque ``t`` about the centre of mass (world frame):
+    ``omega_dot = R I^-1 R^T (t - omega x R I R^T omega)``, then
+    ``theta_ddot = E^-1 (omega_dot - E_dot theta_dot)``. Linear in ``t``; generic in the
+    scalar type (complex for the complex-step derivatives of :func:`jacobian_into`)."""
+    r00 = ca * cb
+    r01 = ca * sb * sg - sa * cg
+    r02 = ca * sb * cg + sa * sg
+    r10 = sa * cb
+    r11 = sa * sb * sg + ca * cg
+    r12 = sa * sb * cg - ca * sg
+    r20 = -sb
+    r21 = cb * sg
+    r22 = cb * cg
+    # angular velocity of the Euler rates (world frame) and its velocity-product part
+    w0 = -sa * v4 + ca * cb * v5
+    w1 = ca * v4 + sa * cb * v5
+    w2 = v3 - sb * v5
+    e0 = -ca * v3 * v4 + (-sa * v3 * cb - ca * sb * v4) * v5
+    e1 = -sa * v3 * v4 + (ca * v3 * cb - sa * sb * v4) * v5
+    e2 = -cb * v4 * v5
+    # I_W omega = R I R^T omega
+    b0 = r00 * w0 + r10 * w1 + r20 * w2
+    b1 = r01 * w0 + r11 * w1 + r21 * w2
+    b2 = r02 * w0 + r12 * w1 + r22 * w2
+    i0 = mv[5] * b0 + mv[6] * b1 + mv[7] * b2
+    i1 = mv[8] * b0 + mv[9] * b1 + mv[10] * b2
+    i2 = mv[11] * b0 + mv[12] * b1 + mv[13] * b2
+    h0 = r00 * i0 + r01 * i1 + r02 * i2
+    h1 = r10 * i0 + r11 * i1 + r12 * i2
+    h2 = r20 * i0 + r21 * i1 + r22 * i2
+    # omega_dot = R I^-1 R^T (tau - omega x I_W omega)
+    g0 = t0 - (w1 * h2 - w2 * h1)
+    g1 = t1 - (w2 * h0 - w0 * h2)
+    g2 = t2 - (w0 * h1 - w1 * h0)
+    b0 = r00 * g0 + r10 * g1 + r20 * g2
+    b1 = r01 * g0 + r11 * g1 + r21 * g2
+    b2 = r02 * g0 + r12 * g1 + r22 * g2
+    i0 = mv[14] * b0 + mv[15] * b1 + mv[16] * b2
+    i1 = mv[17] * b0 + mv[18] * b1 + mv[19] * b2
+    i2 = mv[20] * b0 + mv[21] * b1 + mv[22] * b2
+    d0 = r00 * i0 + r01 * i1 + r02 * i2 - e0
+    d1 = r10 * i0 + r11 * i1 + r12 * i2 - e1
+    d2 = r20 * i0 + r21 * i1 + r22 * i2 - e2
+    # E theta_ddot = omega_dot - E_dot theta_dot  ->  Euler accelerations
+    gdd = (ca * d0 + sa * d1) / cb
+    bdd = -sa * d0 + ca * d1
+    add = d2 + sb * gdd
+    return add, bdd, gdd
+
+
 @_k
 def _accel(q0, q1, q2, q3, q4, q5, v3, v4, v5, u, mv):
     """Pose acceleration (6 scalars) at pose ``q`` and Euler rates ``v3..v5`` for tensions
@@ -123,40 +179,7 @@ def _accel(q0, q1, q2, q3, q4, q5, v3, v4, v5, u, mv):
         t0 += w1 * c2 - w2 * c1
         t1 += w2 * c0 - w0 * c2
         t2 += w0 * c1 - w1 * c0
-    # angular velocity of the Euler rates (world frame) and its velocity-product part
-    w0 = -sa * v4 + ca * cb * v5
-    w1 = ca * v4 + sa * cb * v5
-    w2 = v3 - sb * v5
-    e0 = -ca * v3 * v4 + (-sa * v3 * cb - ca * sb * v4) * v5
-    e1 = -sa * v3 * v4 + (ca * v3 * cb - sa * sb * v4) * v5
-    e2 = -cb * v4 * v5
-    # I_W omega = R I R^T omega
-    b0 = r00 * w0 + r10 * w1 + r20 * w2
-    b1 = r01 * w0 + r11 * w1 + r21 * w2
-    b2 = r02 * w0 + r12 * w1 + r22 * w2
-    i0 = mv[5] * b0 + mv[6] * b1 + mv[7] * b2
-    i1 = mv[8] * b0 + mv[9] * b1 + mv[10] * b2
-    i2 = mv[11] * b0 + mv[12] * b1 + mv[13] * b2
-    h0 = r00 * i0 + r01 * i1 + r02 * i2
-    h1 = r10 * i0 + r11 * i1 + r12 * i2
-    h2 = r20 * i0 + r21 * i1 + r22 * i2
-    # omega_dot = R I^-1 R^T (tau - omega x I_W omega)
-    g0 = t0 - (w1 * h2 - w2 * h1)
-    g1 = t1 - (w2 * h0 - w0 * h2)
-    g2 = t2 - (w0 * h1 - w1 * h0)
-    b0 = r00 * g0 + r10 * g1 + r20 * g2
-    b1 = r01 * g0 + r11 * g1 + r21 * g2
-    b2 = r02 * g0 + r12 * g1 + r22 * g2
-    i0 = mv[14] * b0 + mv[15] * b1 + mv[16] * b2
-    i1 = mv[17] * b0 + mv[18] * b1 + mv[19] * b2
-    i2 = mv[20] * b0 + mv[21] * b1 + mv[22] * b2
-    d0 = r00 * i0 + r01 * i1 + r02 * i2 - e0
-    d1 = r10 * i0 + r11 * i1 + r12 * i2 - e1
-    d2 = r20 * i0 + r21 * i1 + r22 * i2 - e2
-    # E theta_ddot = omega_dot - E_dot theta_dot  ->  Euler accelerations
-    gdd = (ca * d0 + sa * d1) / cb
-    bdd = -sa * d0 + ca * d1
-    add = d2 + sb * gdd
+    add, bdd, gdd = _rot_accel(ca, sa, cb, sb, cg, sg, v3, v4, v5, t0, t1, t2, mv)
     return (f0 / mass + mv[2], f1 / mass + mv[3], f2 / mass + mv[4], add, bdd, gdd)
 
 
@@ -183,7 +206,141 @@ def euler_step_into(x: np.ndarray, u: np.ndarray, Te: float, mv: np.ndarray,
 @_k
 def jacobian_into(x: np.ndarray, u: np.ndarray, Te: float, mv: np.ndarray,
                   F: np.ndarray, ws: np.ndarray) -> None:
-    """``F = d x_{k+1} / d x_k`` (12, 12) of :func:`euler_step_into`.
+    """``F = d x_{k+1} / d x_k`` (12, 12) of :func:`euler_step_into`, exact to rounding.
+
+    Rows 0-5 (``q + Te q_dot``): ``[I  Te I]``. Rows 6-11, ``I + Te d a / d x``, with the
+    cable wrench differentiated analytically: per cable, ``c = a_i - p - w`` (``w = R b_i``),
+    ``f = u_i c / |c|``, so ``df = (u_i / |c|) (I - c^ c^T) dc`` with ``dc = -dp`` for the
+    position and ``dc = -k_j x w`` for an Euler angle (``dR/d theta_j = [k_j]x R``, ``k_j``
+    the columns of ``E``: ``z``, ``Rz(alpha) y``, the first column of ``R``), and the torque
+    ``dt = dw x f + w x df``. The acceleration is ``f / m + g`` (translation) and
+    ``theta_ddot = r(theta, theta_dot, t)``, linear in ``t`` with
+    ``dr/dt = E^-1 R I^-1 R^T`` (:func:`_rot_accel`); the remaining partials of ``r`` at
+    fixed ``t`` (3 angles, 3 rates: no cable terms) are complex-step derivatives (Squire &
+    Trapp 1998). ``ws`` is unused (the callback signature). About 3 times cheaper than the
+    complex step of the whole acceleration (:func:`jacobian_complex_step_into`, the test
+    oracle), which evaluates the cable loop 9 times in complex arithmetic.
+    """
+    for i in range(12):
+        for j in range(12):
+            F[i, j] = 1.0 if i == j else 0.0
+    for i in range(6):
+        F[i, 6 + i] = Te
+    m = int(mv[0])
+    mass = mv[1]
+    q0, q1, q2, q3, q4, q5 = x[0], x[1], x[2], x[3], x[4], x[5]
+    v3, v4, v5 = x[9], x[10], x[11]
+    ca, sa = np.cos(q3), np.sin(q3)
+    cb, sb = np.cos(q4), np.sin(q4)
+    cg, sg = np.cos(q5), np.sin(q5)
+    r00 = ca * cb
+    r01 = ca * sb * sg - sa * cg
+    r02 = ca * sb * cg + sa * sg
+    r10 = sa * cb
+    r11 = sa * sb * sg + ca * cg
+    r12 = sa * sb * cg - ca * sg
+    r20 = -sb
+    r21 = cb * sg
+    r22 = cb * cg
+    # rotation axes of the Euler angles (world frame): d(R b)/d theta_j = k_j x (R b)
+    kb0, kb1 = -sa, ca
+    kg0, kg1, kg2 = r00, r10, r20
+    t0 = t1 = t2 = 0.0
+    oa = MV_HEADER
+    ob = MV_HEADER + 3 * m
+    for i in range(m):
+        bx, by, bz = mv[ob + 3 * i], mv[ob + 3 * i + 1], mv[ob + 3 * i + 2]
+        w0 = r00 * bx + r01 * by + r02 * bz
+        w1 = r10 * bx + r11 * by + r12 * bz
+        w2 = r20 * bx + r21 * by + r22 * bz
+        c0 = mv[oa + 3 * i] - q0 - w0
+        c1 = mv[oa + 3 * i + 1] - q1 - w1
+        c2 = mv[oa + 3 * i + 2] - q2 - w2
+        il = 1.0 / np.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
+        c0, c1, c2 = il * c0, il * c1, il * c2  # unit vector
+        s = u[i] * il
+        f0, f1, f2 = u[i] * c0, u[i] * c1, u[i] * c2
+        t0 += w1 * f2 - w2 * f1
+        t1 += w2 * f0 - w0 * f2
+        t2 += w0 * f1 - w1 * f0
+        for j in range(6):
+            # dw (world), dc = -dp - dw
+            if j < 3:
+                dw0 = dw1 = dw2 = 0.0
+                dc0 = -1.0 if j == 0 else 0.0
+                dc1 = -1.0 if j == 1 else 0.0
+                dc2 = -1.0 if j == 2 else 0.0
+            else:
+                if j == 3:
+                    k0, k1, k2 = 0.0, 0.0, 1.0
+                elif j == 4:
+                    k0, k1, k2 = kb0, kb1, 0.0
+                else:
+                    k0, k1, k2 = kg0, kg1, kg2
+                dw0 = k1 * w2 - k2 * w1
+                dw1 = k2 * w0 - k0 * w2
+                dw2 = k0 * w1 - k1 * w0
+                dc0, dc1, dc2 = -dw0, -dw1, -dw2
+            p = c0 * dc0 + c1 * dc1 + c2 * dc2
+            df0 = s * (dc0 - c0 * p)
+            df1 = s * (dc1 - c1 * p)
+            df2 = s * (dc2 - c2 * p)
+            F[6, j] += df0
+            F[7, j] += df1
+            F[8, j] += df2
+            F[9, j] += dw1 * f2 - dw2 * f1 + w1 * df2 - w2 * df1
+            F[10, j] += dw2 * f0 - dw0 * f2 + w2 * df0 - w0 * df2
+            F[11, j] += dw0 * f1 - dw1 * f0 + w0 * df1 - w1 * df0
+    cm = Te / mass
+    for j in range(6):
+        F[6, j] *= cm
+        F[7, j] *= cm
+        F[8, j] *= cm
+        # d theta_ddot = E^-1 R I^-1 R^T dt (rows 9-11 held dt)
+        y0, y1, y2 = F[9, j], F[10, j], F[11, j]
+        b0 = r00 * y0 + r10 * y1 + r20 * y2
+        b1 = r01 * y0 + r11 * y1 + r21 * y2
+        b2 = r02 * y0 + r12 * y1 + r22 * y2
+        i0 = mv[14] * b0 + mv[15] * b1 + mv[16] * b2
+        i1 = mv[17] * b0 + mv[18] * b1 + mv[19] * b2
+        i2 = mv[20] * b0 + mv[21] * b1 + mv[22] * b2
+        d0 = r00 * i0 + r01 * i1 + r02 * i2
+        d1 = r10 * i0 + r11 * i1 + r12 * i2
+        d2 = r20 * i0 + r21 * i1 + r22 * i2
+        gdd = (ca * d0 + sa * d1) / cb
+        F[9, j] = Te * (d2 + sb * gdd)
+        F[10, j] = Te * (-sa * d0 + ca * d1)
+        F[11, j] = Te * gdd
+    # the partials of theta_ddot at fixed torque: complex step in the angles and the rates
+    h = CS_STEP
+    za, zb, zg = complex(q3, h), complex(q4, h), complex(q5, h)
+    _cs_rot(F, 3, Te, h, _rot_accel(np.cos(za), np.sin(za), cb, sb, cg, sg, v3, v4, v5,
+                                    t0, t1, t2, mv))
+    _cs_rot(F, 4, Te, h, _rot_accel(ca, sa, np.cos(zb), np.sin(zb), cg, sg, v3, v4, v5,
+                                    t0, t1, t2, mv))
+    _cs_rot(F, 5, Te, h, _rot_accel(ca, sa, cb, sb, np.cos(zg), np.sin(zg), v3, v4, v5,
+                                    t0, t1, t2, mv))
+    _cs_rot(F, 9, Te, h, _rot_accel(ca, sa, cb, sb, cg, sg, complex(v3, h), v4, v5,
+                                    t0, t1, t2, mv))
+    _cs_rot(F, 10, Te, h, _rot_accel(ca, sa, cb, sb, cg, sg, v3, complex(v4, h), v5,
+                                     t0, t1, t2, mv))
+    _cs_rot(F, 11, Te, h, _rot_accel(ca, sa, cb, sb, cg, sg, v3, v4, complex(v5, h),
+                                     t0, t1, t2, mv))
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _cs_rot(F, j, Te, h, r):
+    """Add ``Te Im(r) / h`` to rows 9-11 of column ``j`` of ``F``."""
+    c = Te / h
+    F[9, j] += c * np.imag(r[0])
+    F[10, j] += c * np.imag(r[1])
+    F[11, j] += c * np.imag(r[2])
+
+
+@_k
+def jacobian_complex_step_into(x: np.ndarray, u: np.ndarray, Te: float, mv: np.ndarray,
+                               F: np.ndarray, ws: np.ndarray) -> None:
+    """:func:`jacobian_into` by the complex step of the whole acceleration (the test oracle).
 
     Rows 0-5 (``q + Te q_dot``) analytically; rows 6-11 from the complex-step derivative of
     the acceleration, ``d a / d x_j = Im a(x + i h e_j) / h`` (exact to rounding).
