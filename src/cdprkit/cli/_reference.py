@@ -143,7 +143,7 @@ def model_table(cls: type[BaseModel], skip: tuple[str, ...] = ()) -> list[str]:
         unit, meaning = split_unit(info.description)
         if not info.description:
             unit, meaning = doc_field(cls, name)
-        rows.append(f"| `{name}` | {_cell(_type_name(info.annotation))} | "
+        rows.append(f"| `{info.alias or name}` | {_cell(_type_name(info.annotation))} | "
                     f"{_cell(_default(info))} | {_cell(unit) or '-'} | {_cell(meaning)} |")
     return rows
 

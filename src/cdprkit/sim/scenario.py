@@ -227,7 +227,8 @@ class Sensors(_Strict):
     provide: list[Literal["pose", "pose_rate", "twist", "lengths", "speeds", "tensions",
                           "motor_angles", "motor_speeds"]] | None = Field(
         None, description="measured fields; default: all of them")
-    noise: Noise = Field(default_factory=Noise, description="Noise standard deviations.")
+    noise: Noise = Field(default_factory=Noise, description="Measurement noise: Gaussian "
+                         "standard deviations or sums of sinusoids (kind).")
     quantize_encoders: bool = Field(False, description="Round motor angles to encoder ticks.")
     lengths_from_encoders: bool = Field(
         False, description="Measure lengths and speeds from the (quantised) motor angles.")
