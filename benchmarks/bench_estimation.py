@@ -3,12 +3,13 @@
 ``ours``: :func:`cdprkit.estimation.thabet.ekf_step` (analytic Jacobian of the cable
 wrench with a complex step of the rotational part at fixed torque,
 :func:`cdprkit.dynamics.underactuated.jacobian_into`; Euler prediction, Joseph update,
-allocation-free) run 1000 times in a compiled loop, target <= 5 us per step. Peers on the same model and data: filterpy's ``ExtendedKalmanFilter``
-(predict_x and F from the same compiled model functions; the filter algebra in NumPy, one
-Python call per step) and a hand-written numba EKF with ``@`` and ``np.linalg.inv``
-(``benchmarks/peers/ekf_numba.py``, compiled loop). Both peers call the same model and
-Jacobian functions as ours, so the ratios measure the filter, not the model. All three are checked to agree before
-timing. Single thread (numba's default for these kernels; no parallel loops).
+allocation-free) run 1000 times in a compiled loop, target <= 5 us per step. Peers on the
+same model and data: filterpy's ``ExtendedKalmanFilter`` (predict_x and F from the same
+compiled model functions; the filter algebra in NumPy, one Python call per step) and a
+hand-written numba EKF with ``@`` and ``np.linalg.inv`` (``benchmarks/peers/ekf_numba.py``,
+compiled loop). Both peers call the same model and Jacobian functions as ours, so the ratios
+measure the filter, not the model. All three are checked to agree before timing. Single
+thread (numba's default for these kernels; no parallel loops).
 """
 
 from __future__ import annotations
