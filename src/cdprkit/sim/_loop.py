@@ -11,7 +11,8 @@ the controller: it turns the measurement ``meas`` into ``emeas`` (same layout), 
 controller reads and whose pose and pose rate are recorded.
 
 Every packed vector has its layout in :mod:`cdprkit.layouts`: the record row (``RECORD``, then
-``A`` controller aux signals, then the estimate's pose and pose rate, ``2n``, if any), the
+``A`` controller aux signals, then the estimate's pose and pose rate, ``2n``, and the
+estimator's aux signals (:data:`~cdprkit.layouts.EST_AUX_RECORDED`), if any), the
 status (``STATUS``), the sensor configuration (``SENSOR``), the robot (``ROB``).
 """
 
