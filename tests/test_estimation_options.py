@@ -271,3 +271,20 @@ def test_run_directories_hold_the_aux_columns_and_the_stop_message(tmp_path, cap
         else:
             assert meta["termination"]["reason"] == STOP_REASONS[StopReason.COVARIANCE_NOT_PD]
             assert meta["termination"]["message"].startswith("estimator ekf:")
+
+
+def test_batches_record_the_aux_columns_apply_the_disturbance_and_the_status_hook() -> None:
+    from cdprkit.sim.loop import simulate_batch
+
+    opts = {"disturbance": {"kind": "state", "lambda": 0.7}, "sensors": {"noise": SINES}}
+    variants = [{**BASE, **opts, "seed": 1, "estimator": {"kind": "ekf"}},
+                {**BASE, "seed": 2, "estimator": {"kind": "ekf"}},
+                {**BASE, **opts, "estimator": {"kind": "ekf", "accel_std": 1e160}}]
+    runs = simulate_batch(variants)
+    for v, run in zip(variants, runs, strict=True):
+        one = simulate(v)
+        assert run.columns == one.columns and "nis" in run.columns
+        np.testing.assert_array_equal(run.data, one.data)
+        assert run.termination == one.termination
+    assert runs[2].termination["reason"] == STOP_REASONS[StopReason.COVARIANCE_NOT_PD]
+    assert runs[2].termination["message"].startswith("estimator ekf:")
