@@ -174,3 +174,24 @@ def test_prepared_arrays_are_shared_and_warnings_repeat():
     for _ in range(2):
         with pytest.raises(CdprError, match="leaves the bounds"):
             prepare(_sc(trajectory={"type": "circle", "radius": 5.0, "period": 1.0}))
+
+
+def test_record_groups_of_the_linkage_family_and_an_estimator():
+    """The same column map serves the p2us3 family's loop and an estimator's columns."""
+    traj = {"type": "spiral", "amplitude": 0.04, "period": 2.0, "z_rate": 0.02,
+            "center": [0.0, 0.0, 0.2], "duration": 0.2}
+    sc = {"robot": "p2us3", "duration": 0.2, "control_rate": 1000.0,
+          "plant": {"model": "rigid", "integrator": "rk4", "substeps": 1},
+          "controller": {"type": "feedback_linearization"}, "trajectory": traj}
+    full = simulate(sc)
+    small = simulate({**sc, "record": ["force", "pose"]})
+    assert small.columns[0] == "t" and any(c.startswith("force_") for c in small.columns)
+    assert not any(c.startswith(("q_", "qd_", "cmd_")) for c in small.columns)
+    np.testing.assert_array_equal(small.data, _subset(full, small.columns))
+    est = _sc(sensors={"noise": {"pose": 1e-3}}, estimator={"kind": "alpha_beta"})
+    full = simulate(est)
+    small = simulate({**est, "record": ["estimate", "x"]})
+    assert small.columns == ["t", "x", "x_hat", "y_hat", "v_x_hat", "v_y_hat"]
+    np.testing.assert_array_equal(small.data, _subset(full, small.columns))
+    runs = simulate_batch([{**est, "record": ["estimate", "x"]}] * 2)
+    np.testing.assert_array_equal(runs[1].data, small.data)
