@@ -195,3 +195,23 @@ def test_record_groups_of_the_linkage_family_and_an_estimator():
     np.testing.assert_array_equal(small.data, _subset(full, small.columns))
     runs = simulate_batch([{**est, "record": ["estimate", "x"]}] * 2)
     np.testing.assert_array_equal(runs[1].data, small.data)
+
+
+def test_batch_variants_differing_in_gains_share_one_preparation():
+    variants = [_sc(controller={"type": "cartesian_pd", "kp": kp, "kd": kd},
+                    sensors={"noise": {"pose": 1e-4}, "seed": 2})
+                for kp, kd in ((300.0, 30.0), (500.0, 45.0), (400.0, [20.0, 50.0]))]
+    variants.append(_sc(controller={"type": "cartesian_pd", "kp": 300.0, "kd": 30.0},
+                        sensors={"noise": {"pose": 1e-4}, "seed": 7}))  # its own
+    from cdprkit.sim import loop
+
+    preps = loop._prepare_variants(variants)
+    assert preps[1].x0 is preps[0].x0 and preps[2].rob_c is preps[0].rob_c
+    assert preps[3].x0 is not preps[0].x0  # another seed: prepared on its own
+    runs = simulate_batch(variants)
+    for v, r, q in zip(variants, runs, preps, strict=True):
+        single = simulate(v)
+        np.testing.assert_array_equal(r.data, single.data)
+        assert r.metadata == single.metadata
+        np.testing.assert_array_equal(q.params, prepare(v).params)
+        np.testing.assert_array_equal(q.cstate0, prepare(v).cstate0)

@@ -861,9 +861,12 @@ def simulate_batch(variants: Sequence[Scenario | dict[str, Any] | Prepared], *,
     """
     if record_every < 1:
         raise ValueError(f"record_every must be >= 1, got {record_every}")
-    preps = [v if isinstance(v, Prepared) else
-             prepare(v, robot, None if controllers is None else controllers[i])
-             for i, v in enumerate(variants)]
+    if robot is None and controllers is None:
+        preps = _prepare_variants(variants)
+    else:
+        preps = [v if isinstance(v, Prepared) else
+                 prepare(v, robot, None if controllers is None else controllers[i])
+                 for i, v in enumerate(variants)]
     if not preps:
         return []
     p0 = preps[0]
@@ -931,6 +934,58 @@ def simulate_batch(variants: Sequence[Scenario | dict[str, Any] | Prepared], *,
         out.append(Run(q.columns, REC[j, :nr], _metadata(q, STATUS[j], periods,
                                                          reason == L.INTERRUPTED)))
     return out
+
+
+def _prepare_variants(variants: Sequence[Scenario | dict[str, Any] | Prepared]
+                      ) -> list[Prepared]:
+    """``[prepare(v) for v in variants]``, where variants that differ from an earlier one only
+    in the ``controller`` section (its gains) share that one's preparation: only the
+    controller is built again (:func:`_with_controller`)."""
+    import json
+
+    out: list[Prepared] = []
+    bases: dict[str, Prepared] = {}
+    for v in variants:
+        if isinstance(v, Prepared):
+            out.append(v)
+            continue
+        sc = v if isinstance(v, Scenario) else scenario_from_dict(v)
+        if python_object_name(sc.controller) is not None:
+            out.append(prepare(sc))  # (refused: a batch does not import code)
+            continue
+        key = (sc.model_dump_json(exclude={"controller"}) if not isinstance(v, dict) else
+               json.dumps({k: x for k, x in v.items() if k != "controller"}, sort_keys=True,
+                          default=repr))
+        base = bases.get(key)
+        p = None if base is None else _with_controller(base, sc)
+        if p is None:
+            p = prepare(sc)
+            bases.setdefault(key, p)
+        out.append(p)
+    return out
+
+
+def _with_controller(base: Prepared, sc: Scenario) -> Prepared | None:
+    """``prepare(sc)`` for a scenario equal to ``base.scenario`` but for its controller
+    section: the controller is built from ``sc.controller`` (as :func:`prepare` builds it),
+    everything else is ``base``'s (it does not depend on the controller beyond its command
+    kind, state size, outputs and needs, which must match; None when they do not)."""
+    robot = base.robot
+    ctrl = build_controller(sc.controller, robot)
+    hook = getattr(ctrl, "for_plant", None)
+    if callable(hook):
+        hook(sc.plant.model)
+    old = base.controller
+    if (int(ctrl.kind) != int(old.kind) or ctrl.n_state != old.n_state
+            or tuple(ctrl.aux_names) != tuple(old.aux_names)
+            or np.shape(ctrl.params) != base.params.shape
+            or tuple(getattr(ctrl, "needs", ())) != tuple(getattr(old, "needs", ()))
+            or type(ctrl) is not type(old)):
+        return None
+    cstate0 = np.ascontiguousarray(ctrl.initial_state(base.meas0, base.refs[0]),
+                                   dtype=np.float64)
+    return dataclasses.replace(base, scenario=sc, controller=ctrl, cstate0=cstate0,
+                               params=np.ascontiguousarray(ctrl.params, dtype=np.float64))
 
 
 def _periods_done(STATUS: np.ndarray, K: int, record_every: int) -> int:
