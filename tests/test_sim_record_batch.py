@@ -215,3 +215,21 @@ def test_batch_variants_differing_in_gains_share_one_preparation():
         assert r.metadata == single.metadata
         np.testing.assert_array_equal(q.params, prepare(v).params)
         np.testing.assert_array_equal(q.cstate0, prepare(v).cstate0)
+
+
+def test_benchmark_rows_of_a_measured_figure(capsys):
+    """A case measuring a figure that is not a time (the batch memory ratio) is not timed:
+    its JSON row has ``value`` and ``unit``, and both tables show them."""
+    import importlib
+    import sys
+    from pathlib import Path
+
+    bench = Path(__file__).resolve().parents[1] / "benchmarks"
+    sys.path.insert(0, str(bench))
+    run, harness = importlib.import_module("run"), importlib.import_module("_harness")
+    report = importlib.import_module("report")
+    row = run.run_case(harness.Case("m", lambda: None, value=lambda: 1.25, unit="x"), True)
+    assert row["ours_us"] is None and row["value"] == 1.25 and row["unit"] == "x"
+    assert "| `m` | public | 1.25 x |" in report.table([row])
+    run.print_table([row])
+    assert "1.25 x" in capsys.readouterr().out
