@@ -174,3 +174,62 @@ def test_prepared_arrays_are_shared_and_warnings_repeat():
     for _ in range(2):
         with pytest.raises(CdprError, match="leaves the bounds"):
             prepare(_sc(trajectory={"type": "circle", "radius": 5.0, "period": 1.0}))
+
+
+def test_record_groups_of_the_linkage_family_and_an_estimator():
+    """The same column map serves the p2us3 family's loop and an estimator's columns."""
+    traj = {"type": "spiral", "amplitude": 0.04, "period": 2.0, "z_rate": 0.02,
+            "center": [0.0, 0.0, 0.2], "duration": 0.2}
+    sc = {"robot": "p2us3", "duration": 0.2, "control_rate": 1000.0,
+          "plant": {"model": "rigid", "integrator": "rk4", "substeps": 1},
+          "controller": {"type": "feedback_linearization"}, "trajectory": traj}
+    full = simulate(sc)
+    small = simulate({**sc, "record": ["force", "pose"]})
+    assert small.columns[0] == "t" and any(c.startswith("force_") for c in small.columns)
+    assert not any(c.startswith(("q_", "qd_", "cmd_")) for c in small.columns)
+    np.testing.assert_array_equal(small.data, _subset(full, small.columns))
+    est = _sc(sensors={"noise": {"pose": 1e-3}}, estimator={"kind": "alpha_beta"})
+    full = simulate(est)
+    small = simulate({**est, "record": ["estimate", "x"]})
+    assert small.columns == ["t", "x", "x_hat", "y_hat", "v_x_hat", "v_y_hat"]
+    np.testing.assert_array_equal(small.data, _subset(full, small.columns))
+    runs = simulate_batch([{**est, "record": ["estimate", "x"]}] * 2)
+    np.testing.assert_array_equal(runs[1].data, small.data)
+
+
+def test_batch_variants_differing_in_gains_share_one_preparation():
+    variants = [_sc(controller={"type": "cartesian_pd", "kp": kp, "kd": kd},
+                    sensors={"noise": {"pose": 1e-4}, "seed": 2})
+                for kp, kd in ((300.0, 30.0), (500.0, 45.0), (400.0, [20.0, 50.0]))]
+    variants.append(_sc(controller={"type": "cartesian_pd", "kp": 300.0, "kd": 30.0},
+                        sensors={"noise": {"pose": 1e-4}, "seed": 7}))  # its own
+    from cdprkit.sim import loop
+
+    preps = loop._prepare_variants(variants)
+    assert preps[1].x0 is preps[0].x0 and preps[2].rob_c is preps[0].rob_c
+    assert preps[3].x0 is not preps[0].x0  # another seed: prepared on its own
+    runs = simulate_batch(variants)
+    for v, r, q in zip(variants, runs, preps, strict=True):
+        single = simulate(v)
+        np.testing.assert_array_equal(r.data, single.data)
+        assert r.metadata == single.metadata
+        np.testing.assert_array_equal(q.params, prepare(v).params)
+        np.testing.assert_array_equal(q.cstate0, prepare(v).cstate0)
+
+
+def test_benchmark_rows_of_a_measured_figure(capsys):
+    """A case measuring a figure that is not a time (the batch memory ratio) is not timed:
+    its JSON row has ``value`` and ``unit``, and both tables show them."""
+    import importlib
+    import sys
+    from pathlib import Path
+
+    bench = Path(__file__).resolve().parents[1] / "benchmarks"
+    sys.path.insert(0, str(bench))
+    run, harness = importlib.import_module("run"), importlib.import_module("_harness")
+    report = importlib.import_module("report")
+    row = run.run_case(harness.Case("m", lambda: None, value=lambda: 1.25, unit="x"), True)
+    assert row["ours_us"] is None and row["value"] == 1.25 and row["unit"] == "x"
+    assert "| `m` | public | 1.25 x |" in report.table([row])
+    run.print_table([row])
+    assert "1.25 x" in capsys.readouterr().out
