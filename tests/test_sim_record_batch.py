@@ -129,7 +129,10 @@ def test_batch_memory_is_the_recorded_output():
 
 
 def test_batch_cancel_keeps_partial_runs():
+    # 64 plant substeps per period: long enough (about 8M substeps) that the first progress
+    # report, 10 ms in, comes well before the batch could finish on a quiet machine
     long = [_sc(duration=30.0, trajectory_end="hold",
+                plant={"model": "rigid_winch", "substeps": 64},
                 controller={"type": "cartesian_pd", "kp": 300.0 + i, "kd": 40.0})
             for i in range(4)]
     token = threading.Event()
