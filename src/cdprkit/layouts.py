@@ -59,16 +59,26 @@ class CommandKind(IntEnum):
         out) for the position servo model (seed 002's Dynamixel).
     LENGTH : cable length setpoints (m), converted to motor angles
         ``g (L - L_home) / r`` and sent to the same servo model.
+    FORCE : prismatic actuator forces (N) along each actuator's axis, of either sign (a
+        linkage robot's carriages, e.g. the p2us3 family), clipped to the force limits.
     """
 
     TENSION = 0
     TORQUE = 1
     MOTOR_ANGLE = 2
     LENGTH = 3
+    FORCE = 4
 
 
 class StopReason(IntEnum):
-    """Why a run ended (``status[reason]``); :data:`STOP_REASONS` holds the messages."""
+    """Why a run ended (``status[reason]``).
+
+    Codes below :data:`FAMILY_STOPS` are the loop's own (shared by every plant family, names
+    in :data:`STOP_REASONS`); from :data:`FAMILY_STOPS` on they are reported by a plant
+    family's ``measure`` kernel, which may also write ``status[stop_detail]`` (e.g. the index
+    of the actuator) and ``status[stop_value]`` (e.g. its position); their names and messages
+    are in that family's reason table (:attr:`cdprkit.dynamics.family.PlantFamily.stops`).
+    """
 
     OK = 0
     NONFINITE = 1
@@ -77,10 +87,19 @@ class StopReason(IntEnum):
     BAD_COMMAND = 4
     INTERRUPTED = 5
     BAD_ESTIMATE = 6
+    #: linkage robots: a carriage reached an end of its stroke (detail: the actuator)
+    END_OF_STROKE = 16
+    #: linkage robots: a type-1 (serial) singularity, a link perpendicular to its rail
+    SINGULAR_TYPE1 = 17
+    #: linkage robots: a type-2 (parallel) singularity, the links coplanar (det A = 0)
+    SINGULAR_TYPE2 = 18
 
 
+#: names of the loop's shared stop reasons (codes 0 .. len - 1)
 STOP_REASONS = ("completed", "non-finite state", "platform left the bounds", "cable length <= 0",
                 "non-finite command", "interrupted", "non-finite estimate")
+#: first stop code of the plant families' own reasons
+FAMILY_STOPS = 16
 
 # ----------------------------------------------------------------------------- layouts
 
@@ -321,6 +340,8 @@ STATUS = Layout("status", [
     ("tmin_steps", 1, "-", "taut cable-periods below t_min"),
     ("nonfinite_cmd", 1, "-", "(reserved)"),
     ("rows", 1, "-", "rows recorded in this chunk"),
+    ("stop_detail", 1, "-", "a plant family's detail of its stop (e.g. the actuator index)"),
+    ("stop_value", 1, "SI", "a plant family's value at its stop (e.g. the actuator position)"),
     ("slack_prev", "m", "-", "slack flag of each cable at the previous period"),
 ])
 STATUS_SIZE = STATUS.offset("slack_prev")
@@ -394,6 +415,8 @@ ST_SLACK_STEPS = STATUS.offset("slack_steps")
 ST_TMAX_STEPS = STATUS.offset("tmax_steps")
 ST_TMIN_STEPS = STATUS.offset("tmin_steps")
 ST_ROWS = STATUS.offset("rows")
+ST_STOP_DETAIL = STATUS.offset("stop_detail")
+ST_STOP_VALUE = STATUS.offset("stop_value")
 
 GEOM_ANCHOR = GEOM.offset("anchor")
 GEOM_ATTACHMENT = GEOM.offset("attachment")
@@ -417,6 +440,6 @@ def layouts_markdown() -> str:
 if __name__ == "__main__":  # pragma: no cover
     print(layouts_markdown())
 
-__all__ = ["GEOM", "LAYOUTS", "MEAS", "MEAS_FIELDS", "PLANT", "RECORD", "REF", "ROB",
-           "SENSOR", "STATUS", "STOP_REASONS", "CommandKind", "Layout", "MotionCode",
+__all__ = ["FAMILY_STOPS", "GEOM", "LAYOUTS", "MEAS", "MEAS_FIELDS", "PLANT", "RECORD", "REF",
+           "ROB", "SENSOR", "STATUS", "STOP_REASONS", "CommandKind", "Layout", "MotionCode",
            "PlantCode", "StopReason", "at", "layouts_markdown"]

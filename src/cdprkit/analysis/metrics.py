@@ -230,3 +230,25 @@ def events_from_rows(tensions: Any, slack: Any, t_min: Any, t_max: Any) -> dict[
     return {"slack_events": int(np.sum(S & ~prev)), "slack_cable_steps": int(S.sum()),
             "above_t_max_steps": int(np.sum(T > hi)),
             "below_t_min_steps": int(np.sum(~S & (T < lo)))}
+
+
+def force_events_from_rows(commands: Any, f_min: Any, f_max: Any) -> dict[str, int]:
+    """Saturation events of a linkage robot's recorded rows, as its plant family counts them.
+
+    Parameters
+    ----------
+    commands : array_like, shape (K, m)
+        Actuator force commands of the rows (N).
+    f_min, f_max : float or array_like, shape (m,)
+        Force limits (N).
+
+    Returns
+    -------
+    dict
+        ``above_f_max_steps`` / ``below_f_min_steps``: actuator-rows whose command is above
+        ``f_max`` / below ``f_min``.
+    """
+    C = np.asarray(commands, float).reshape(-1, np.shape(commands)[-1])
+    lo = np.broadcast_to(np.asarray(f_min, float), C.shape[1:])
+    hi = np.broadcast_to(np.asarray(f_max, float), C.shape[1:])
+    return {"above_f_max_steps": int(np.sum(C > hi)), "below_f_min_steps": int(np.sum(C < lo))}

@@ -76,9 +76,10 @@ def simulate_cmd(
             raise typer.Exit(1)
         return
     if stopped:
-        console.print(f"[bold red]stopped early[/]: {term['reason']} at t = "
-                      f"{term['time']:.4g} s of {sc.duration:.4g} s ({term['steps']} steps); "
-                      f"the rows up to the stop are written to {out_dir}", highlight=False)
+        why = term.get("message", f"{term['reason']} at t = {term['time']:.4g} s")
+        console.print(f"[bold red]stopped early[/]: {why} of {sc.duration:.4g} s "
+                      f"({term['steps']} steps); the rows up to the stop are written to "
+                      f"{out_dir}", highlight=False)
     else:
         console.print(f"[bold]{sc.name}[/]: {term['reason']} at t = {term['time']:.4g} s "
                       f"({term['steps']} steps); written to {out_dir}")
@@ -112,13 +113,18 @@ def simulate_cmd(
 def _kept(run: Run, rows: int, p: Prepared) -> Run:
     """The run of the ``rows`` rows on disk after a Ctrl-C: the loop's event counters also
     counted periods whose rows were lost, so events and termination are recounted."""
-    from ..analysis.metrics import events_from_rows
+    from ..analysis.metrics import events_from_rows, force_events_from_rows
+    from ..dynamics.family import CABLE_EVENTS
     from ..sim.run import Run as RunCls
 
     kept = RunCls(run.columns, run.data[:rows], dict(run.metadata))
     r = p.robot
-    kept.metadata["events"] = events_from_rows(kept.signals("tension_"),
-                                               kept.signals("slack_"), r.t_min, r.t_max)
+    if p.family.events == CABLE_EVENTS:
+        kept.metadata["events"] = events_from_rows(kept.signals("tension_"),
+                                                   kept.signals("slack_"), r.t_min, r.t_max)
+    else:  # a linkage robot: force saturation of the commands
+        kept.metadata["events"] = force_events_from_rows(kept.signals("cmd_"), r.f_min,
+                                                         r.f_max)
     kept.metadata["termination"] = {**run.termination, "steps": rows,
                                     "time": float(kept.t[-1]) if rows else 0.0}
     return kept

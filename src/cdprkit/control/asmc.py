@@ -41,7 +41,7 @@ psi``: the PID and the switching term act on the estimation error only. The inte
 clamped to ``int_max`` (anti wind-up). Forces are clipped to the model's limits, and ``tau``
 in (2) is that clipped force (what the actuator produced).
 
-Command: actuator forces (N) in ``out[:3]`` (command kind TORQUE, as for
+Command: actuator forces (N) in ``out[:3]`` (command kind FORCE, as for
 ``feedback_linearization``). Aux: ``error_norm`` (m), ``psi_1..3`` (the estimate, N),
 ``s_1..3`` (m/s), ``k_1..3`` (N), ``model_status``. Linkage robots only.
 """
@@ -168,7 +168,7 @@ class ASMC(Controller):
     """Adaptive sliding-mode control with perturbation estimation (command: actuator forces)."""
 
     config_cls = ASMCConfig
-    kind = CommandKind.TORQUE
+    kind = CommandKind.FORCE
     step = staticmethod(asmc_step)
 
     def build_params(self) -> np.ndarray:

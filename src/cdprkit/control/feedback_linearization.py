@@ -12,8 +12,8 @@ Identification and Control of Robots*, 2002, ch. 14). ``q_r, q_dot_r, q_dd_r`` c
 platform reference through the closed-form IK and eqs. (3), (5) of
 :mod:`cdprkit.kinematics.linkage`. The forces are clipped to the model's force limits.
 
-Command: actuator forces (N) in ``out[:3]`` (command kind TORQUE: "actuator effort"; the
-linkage plant reads them as forces along the rails). Aux: ``error_norm`` (|e|, m),
+Command: actuator forces (N) in ``out[:3]`` (command kind FORCE: prismatic actuator
+forces along the rails, N). Aux: ``error_norm`` (|e|, m),
 ``model_status`` (0 = the model was evaluated at the measured joints' FK pose).
 Linkage robots only (for cable robots use ``computed_torque``).
 """
@@ -94,7 +94,7 @@ class FeedbackLinearization(Controller):
     """Computed torque with the nominal linkage model + PD (command: actuator forces)."""
 
     config_cls = FeedbackLinearizationConfig
-    kind = CommandKind.TORQUE
+    kind = CommandKind.FORCE
     step = staticmethod(feedback_linearization_step)
 
     def build_params(self) -> np.ndarray:

@@ -88,9 +88,10 @@ def _true_signals(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndar
 
 @njit(cache=True, inline="always", error_model="numpy")
 def cable_measure(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
-                  pc: np.ndarray, pws: np.ndarray, iws: np.ndarray, mt: np.ndarray) -> int:
+                  pc: np.ndarray, pws: np.ndarray, iws: np.ndarray, mt: np.ndarray,
+                  status: np.ndarray) -> int:
     """True signals of ``x`` under the held command ``cmd`` into ``mt``; a cable of length <= 0
-    stops (:data:`ZERO_LENGTH`)."""
+    stops (:data:`ZERO_LENGTH`, a shared reason: ``status`` is not written)."""
     S = x.shape[0]
     _true_signals(x, cmd, wext, rob, pc, pws, iws[S:2 * S], mt)
     for i in range(int(rob[2])):
@@ -171,6 +172,16 @@ def prepare_plant(robot: Robot, scenario: Any, q0: np.ndarray, nu0: np.ndarray, 
 
     sc = scenario
     n, m = robot.n_dof, robot.n_cables
+    if kind == CommandKind.FORCE:
+        raise SimulationError("command kind FORCE (prismatic actuator forces) is for linkage "
+                              "robots; a cable robot takes TENSION, TORQUE, MOTOR_ANGLE or "
+                              "LENGTH commands")
+    if sc.plant.variation:
+        raise SimulationError("plant.variation (payload and friction changing during the run) "
+                              "is implemented for the p2us3 linkage robots only")
+    if sc.model_errors.friction_scale != 1.0:
+        raise SimulationError("model_errors.friction_scale scales the rail friction of a "
+                              "linkage robot's model; cable robots have no such term")
     servo = kind in (CommandKind.MOTOR_ANGLE, CommandKind.LENGTH)
     if servo and sc.plant.model == "rigid":
         raise SimulationError("motor-angle and length commands need a winch plant "

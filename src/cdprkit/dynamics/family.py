@@ -8,10 +8,12 @@ pointers). The kernels' signatures (all arrays float64, C-contiguous)::
 
     setup(rob, pc, pws) -> None
         once per run (chunk): run constants into the plant scratch ``pws``.
-    measure(x, cmd, wext, rob, pc, pws, iws, mt) -> int
+    measure(x, cmd, wext, rob, pc, pws, iws, mt, status) -> int
         the true signals of state ``x`` under the held command into ``mt`` (layout
         :data:`cdprkit.layouts.MEAS`, ``m`` = number of actuators); returns 0 or a stop reason
-        of the family (e.g. a cable of zero length).
+        (a shared one, e.g. a cable of zero length, or one of the family's own codes from
+        :data:`~cdprkit.layouts.FAMILY_STOPS` on, listed in :attr:`PlantFamily.stops`), and on
+        a stop may write ``status[stop_detail]`` / ``status[stop_value]`` for its message.
     react(x, out, wext, rob, pc, pws, iws, status) -> None
         the plant at ``x_k`` under the new command ``out`` (forces, flags into ``pws``) and
         the family's event counts into ``status``.
@@ -37,13 +39,42 @@ positions and rates, ``tensions`` the actuator forces, for a linkage). Register 
 from __future__ import annotations
 
 import importlib
-from collections.abc import Callable
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from ..errors import UnknownNameError
+from ..layouts import (
+    ST_SLACK_ONSETS,
+    ST_SLACK_STEPS,
+    ST_TMAX_STEPS,
+    ST_TMIN_STEPS,
+    STOP_REASONS,
+)
+
+#: the cable robots' event counts: name -> status slot
+CABLE_EVENTS: tuple[tuple[str, int], ...] = (
+    ("slack_events", ST_SLACK_ONSETS), ("slack_cable_steps", ST_SLACK_STEPS),
+    ("above_t_max_steps", ST_TMAX_STEPS), ("below_t_min_steps", ST_TMIN_STEPS))
+
+
+@dataclass(frozen=True)
+class FamilyStop:
+    """One row of a family's reason table: a stop code its ``measure`` kernel reports.
+
+    Attributes
+    ----------
+    name : str
+        The reason (``run.termination["reason"]``), e.g. ``"end of stroke"``.
+    describe : callable(robot, detail, value) -> str
+        The message (without the time) from ``status[stop_detail]`` (int) and
+        ``status[stop_value]`` (float), naming the actuator or the condition.
+    """
+
+    name: str
+    describe: Callable[[Any, int, float], str]
 
 
 @dataclass(frozen=True)
@@ -82,8 +113,13 @@ class PlantFamily:
     setup, measure, react, record, advance : numba dispatchers (``inline="always"``).
     record_columns : callable(dof_names, actuator_names) -> list of str
         Names of the columns :attr:`record` writes, in order.
-    prepare : callable(robot, scenario, q0, nu0, kind) -> PlantSetup
+    prepare : callable(robot, scenario, q0, nu0, kind, dt) -> PlantSetup
         The Python side of a run (validation of the plant sections included).
+    stops : mapping code -> FamilyStop
+        The family's reason table: the codes (from :data:`~cdprkit.layouts.FAMILY_STOPS`
+        on) its ``measure`` reports, with their names and messages.
+    events : tuple of (name, status slot)
+        The event counts of ``run.events`` (what ``react`` counts), by name.
     """
 
     name: str
@@ -94,6 +130,28 @@ class PlantFamily:
     advance: Any
     record_columns: Callable[[tuple[str, ...], tuple[str, ...]], list[str]]
     prepare: Callable[..., PlantSetup]
+    stops: Mapping[int, FamilyStop] = field(default_factory=dict)
+    events: tuple[tuple[str, int], ...] = CABLE_EVENTS
+
+    def stop_reason(self, code: int) -> str:
+        """The name of stop ``code`` (the loop's shared reasons or the family's table)."""
+        row = self.stops.get(int(code))
+        if row is not None:
+            return row.name
+        if 0 <= code < len(STOP_REASONS):
+            return STOP_REASONS[code]
+        return f"stop code {int(code)} (not in the {self.name} family's reason table)"
+
+    def stop_message(self, robot: Any, code: int, detail: int, value: float) -> str:
+        """The stop's message: the family's (naming the actuator or condition) or the
+        reason's name."""
+        row = self.stops.get(int(code))
+        return self.stop_reason(code) if row is None else row.describe(robot, int(detail),
+                                                                        float(value))
+
+    def event_counts(self, status: np.ndarray) -> dict[str, int]:
+        """``run.events`` from a run's status vector."""
+        return {name: int(status[slot]) for name, slot in self.events}
 
 
 #: families by name -> "module:attribute" of their descriptor (imported on first use)

@@ -191,7 +191,8 @@ def pre_step(k: int, x: np.ndarray, cmd_prev: np.ndarray, wext: np.ndarray,
 
     ``bounds`` (2, n): lower and upper pose limits (the workspace box widened by the
     scenario's margin); leaving them, a non-finite state or a stop of the plant family's
-    ``measure`` (a cable length <= 0 for cable robots) stops.
+    ``measure`` (a cable length <= 0 for cable robots; the family's own reasons, with their
+    detail in ``status``, for the others) stops.
     """
     n = int(rob_p[1])
     S = x.shape[0]
@@ -204,7 +205,7 @@ def pre_step(k: int, x: np.ndarray, cmd_prev: np.ndarray, wext: np.ndarray,
             if x[a] < bounds[0, a] or x[a] > bounds[1, a]:
                 code = OUT_OF_BOUNDS
     if code == OK:
-        code = plant_measure(x, cmd_prev, wext, rob_p, pc, pws, iws, mt)
+        code = plant_measure(x, cmd_prev, wext, rob_p, pc, pws, iws, mt, status)
     if code != OK:
         status[ST_REASON] = code
         status[ST_K_STOP] = k
@@ -472,12 +473,66 @@ def _rebound(fn, name: str, bindings: dict, **options):
     return njit(**options)(clone)
 
 
+#: ``from X import a, b`` / ``from X import (a, b)`` statements (also inside functions)
+_IMPORT_RE = re.compile(r"^[ \t]*from[ \t]+(\.*)([\w.]*)[ \t]+import[ \t]+(\([^)]*\)|[^\n]*)",
+                        re.M)
+
+
+def _compiled_in(value) -> bool:
+    """True for what numba compiles into a caller: a jitted function, a module (its
+    attributes), a numeric constant or a tuple of them (frozen at compile time)."""
+    if isinstance(value, pytypes.ModuleType) or hasattr(value, "py_func"):
+        return True
+    if isinstance(value, bool | int | float | np.number):
+        return True
+    return isinstance(value, tuple) and all(_compiled_in(v) for v in value)
+
+
+def _kernel_modules(family: PlantFamily) -> list[pytypes.ModuleType]:
+    """The ``cdprkit`` modules whose code or constants the family loop inlines, sorted by
+    name: the loop's own module and those of the five kernels, then, transitively, every
+    module they import a jitted function, a submodule or a numeric constant from (the
+    linkage kernels inline the dynamics and kinematics kernels, which read the packed-robot
+    offsets of the model). Read from the modules' ``from ... import`` statements (how
+    cdprkit imports)."""
+    import importlib
+    import sys
+
+    roots = [getattr(f, "py_func", f).__module__ for f in
+             (family.setup, family.measure, family.react, family.record, family.advance)]
+    todo = [__name__, *roots]
+    seen: dict[str, pytypes.ModuleType] = {}
+    while todo:
+        name = todo.pop()
+        if name in seen or not name.startswith("cdprkit."):
+            continue
+        mod = seen[name] = sys.modules.get(name) or importlib.import_module(name)
+        package = mod.__name__ if hasattr(mod, "__path__") else mod.__package__
+        for dots, where, names in _IMPORT_RE.findall(inspect.getsource(mod)):
+            base = (importlib.util.resolve_name(dots + where, package) if dots else where)
+            if not base.startswith("cdprkit"):
+                continue
+            src = importlib.import_module(base)
+            for item in re.sub(r"#[^\n]*", "", names).strip("() \n").split(","):
+                attr = item.split(" as ")[0].strip()
+                value = getattr(src, attr, None) if attr else None
+                if isinstance(value, pytypes.ModuleType):
+                    todo.append(value.__name__)
+                elif _compiled_in(value):
+                    todo.append(base)
+    return [seen[k] for k in sorted(seen)]
+
+
 def _family_tag(family: PlantFamily) -> str:
-    """Family name and a hash of its kernels' source (a changed kernel gets a new cache)."""
-    src = "".join(inspect.getsource(getattr(f, "py_func", f)) for f in
-                  (family.setup, family.measure, family.react, family.record, family.advance))
-    digest = hashlib.sha1(src.encode()).hexdigest()[:10]
-    return f"{re.sub(r'[^0-9a-zA-Z_]', '_', family.name)}_{digest}"
+    """Family name and a hash of the source of every module the family loop inlines
+    (:func:`_kernel_modules`): numba's cache checks only the loop's own file, so a changed
+    kernel, or a changed kinematics or dynamics function a kernel inlines, must give the loop
+    a new cache name."""
+    h = hashlib.sha1()
+    for mod in _kernel_modules(family):
+        h.update(mod.__name__.encode())
+        h.update(inspect.getsource(mod).encode())
+    return f"{re.sub(r'[^0-9a-zA-Z_]', '_', family.name)}_{h.hexdigest()[:10]}"
 
 
 _LOOPS: dict[str, FamilyLoops] = {}

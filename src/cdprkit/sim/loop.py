@@ -38,6 +38,8 @@ from ..layouts import (
     ST_K_STOP,
     ST_REASON,
     ST_ROWS,
+    ST_STOP_DETAIL,
+    ST_STOP_VALUE,
     STATUS_SIZE,
     CommandKind,
 )
@@ -439,8 +441,8 @@ def prepare(scenario: Scenario | dict[str, Any], robot: Robot | None = None,
     kind = int(ctrl.kind)
     if kind not in tuple(CommandKind):
         raise SimulationError(f"controller kind {ctrl.kind!r} is not a command kind; use "
-                              "cdprkit.control.CommandKind (TENSION, TORQUE, MOTOR_ANGLE, "
-                              "LENGTH)")
+                              "cdprkit.control.CommandKind ("
+                              f"{', '.join(k.name for k in CommandKind)})")
     fam = robot_family(robot)
     plant = fam.prepare(robot, sc, q0, nu0, kind, dt)
     scv = _sensor_vector(sc.sensors, robot)
@@ -454,7 +456,8 @@ def prepare(scenario: Scenario | dict[str, Any], robot: Robot | None = None,
     mt = np.zeros(meas_size(n, m))
     pws = np.zeros(plant.ws_size)
     fam.setup(rob_p, pc, pws)
-    fam.measure(x0, cmd0, wext[0], rob_p, pc, pws, np.zeros(plant.iws_size), mt)
+    fam.measure(x0, cmd0, wext[0], rob_p, pc, pws, np.zeros(plant.iws_size), mt,
+                np.zeros(STATUS_SIZE + m))
     meas0 = np.zeros_like(mt)
     L.sense(0, mt, scv, rob_c, np.array([_seed_word(sc.sensors.seed)], dtype=np.uint64),
             np.zeros((int(scv[SC_DELAY]) + 1, mt.shape[0])), meas0)
@@ -546,11 +549,23 @@ def _metadata(p: Prepared, status: np.ndarray, periods: int,
         "dt": p.dt, "substeps": p.nsub, "controller": type(p.controller).__name__,
         "estimator": None if p.estimator is None else type(p.estimator).__name__,
         "command_kind": int(p.controller.kind),
-        "events": {"slack_events": int(status[2]), "slack_cable_steps": int(status[3]),
-                   "above_t_max_steps": int(status[4]), "below_t_min_steps": int(status[5])},
-        "termination": {"reason": L.REASONS[reason], "completed": reason == L.OK,
-                        "time": t_end, "steps": periods},
+        "events": p.family.event_counts(status),
+        "termination": _termination(p, status, reason, t_end, periods),
     }
+
+
+def _termination(p: Prepared, status: np.ndarray, reason: int, t_end: float,
+                 periods: int) -> dict[str, Any]:
+    """``run.termination``: the reason's name (the loop's or the plant family's reason
+    table), a message naming the actuator or condition and the time, time and steps."""
+    fam = p.family
+    out = {"reason": fam.stop_reason(reason), "completed": reason == L.OK, "time": t_end,
+           "steps": periods}
+    if reason in fam.stops:
+        msg = fam.stop_message(p.robot, reason, int(status[ST_STOP_DETAIL]),
+                               float(status[ST_STOP_VALUE]))
+        out["message"] = f"{msg} at t = {t_end:.6g} s"
+    return out
 
 
 def simulate(scenario: Scenario | dict[str, Any], *, robot: Robot | None = None,

@@ -126,6 +126,45 @@ class Disturbance(_Strict):
         return self
 
 
+class Variation(_Strict):
+    """One parameter change of the plant during the run (``plant.variation`` is a list of
+    them, in increasing ``at``): from ``at`` on, the platform carries ``payload`` kg more
+    than the robot file says and the rail friction (viscous and Coulomb) is the file's times
+    ``friction_scale``. A field left out keeps its value from the previous change (at first
+    the robot file's: payload 0, friction_scale 1). Unknown to the controller's model (see
+    ``model_errors`` for the model's own errors). Linkage robots (p2us3) only."""
+
+    at: float = Field(ge=0, description="s, time of the change")
+    payload: float | None = Field(None, description="kg added to the platform from `at` on "
+                                  "(negative: lighter; the platform mass stays > 0)")
+    friction_scale: float | None = Field(
+        None, ge=0, description="factor on the robot file's rail friction from `at` on")
+
+    @model_validator(mode="after")
+    def _something(self) -> Variation:
+        if self.payload is None and self.friction_scale is None:
+            raise field_error((), f"the change at {self.at:g} s needs payload or "
+                              "friction_scale")
+        return self
+
+
+class ScenarioPlant(PlantConfig):
+    """``plant:`` section of a scenario: the plant model and its parameter changes."""
+
+    variation: list[Variation] = Field(
+        default_factory=list, description="parameter changes during the run, e.g. [{at: 2.0, "
+        "payload: 0.6, friction_scale: 1.5}] (linkage robots only)")
+
+    @field_validator("variation")
+    @classmethod
+    def _ordered(cls, v: list[Variation]) -> list[Variation]:
+        for i in range(1, len(v)):
+            if v[i].at <= v[i - 1].at:
+                raise field_error((i, "at"), f"the changes must be in increasing time: "
+                                  f"{v[i].at:g} s follows {v[i - 1].at:g} s")
+        return v
+
+
 class Noise(_Strict):
     """Gaussian noise standard deviations per measured field (SI)."""
 
@@ -160,6 +199,8 @@ class ModelErrors(_Strict):
     """Errors of the controller's model w.r.t. the plant (seed 004's kinematic uncertainty)."""
 
     mass_scale: float = Field(1.0, gt=0, description="Controller's mass / true mass.")
+    friction_scale: float = Field(1.0, ge=0, description="Controller's rail friction / the "
+                                  "robot file's (linkage robots)")
     inertia_scale: float = Field(1.0, gt=0, description="Controller's inertia / true one.")
     anchor_std: float = Field(0.0, ge=0, description="m, Gaussian per anchor coordinate")
     anchor_scale: float = Field(1.0, gt=0, description="scale of the anchor coordinates")
@@ -193,7 +234,7 @@ class Scenario(_Strict):
                        "scenario file).")
     duration: float = Field(gt=0, description="s, simulated time")
     control_rate: float = Field(1000.0, gt=0, description="Hz")
-    plant: PlantConfig = Field(default_factory=PlantConfig, description="Plant model.")
+    plant: ScenarioPlant = Field(default_factory=ScenarioPlant, description="Plant model.")
     actuator: ActuatorConfig = Field(default_factory=ActuatorConfig,
                                      description="Position servo of the winches.")
     controller: dict[str, Any] = Field(default_factory=lambda: {"type": "feedforward"},

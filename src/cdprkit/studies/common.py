@@ -131,7 +131,7 @@ def check_run(run: Any, name: str) -> None:
     term = run.termination
     if not term.get("completed", False):
         raise SimulationError(f"study run {name!r} stopped at t = {term.get('time', 0):.4g} s: "
-                              f"{term.get('reason', 'unknown reason')}")
+                              f"{term.get('message', term.get('reason', 'unknown reason'))}")
     if not np.all(np.isfinite(run.data)):
         bad = int(np.argmax(~np.all(np.isfinite(run.data), axis=1)))
         raise SimulationError(f"study run {name!r} has non-finite values at t = "

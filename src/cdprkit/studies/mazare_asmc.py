@@ -91,51 +91,48 @@ def scenario(traj: str, spec: dict[str, Any], ctrl: dict[str, Any], cond: str,
         "controller": ctrl, "trajectory": spec}
     if cond == "noise":
         sc["sensors"] = {"noise": dict(NOISE), "seed": 1}
+    if cond == "parameters":  # the plant's parameters change, unknown to the controllers
+        sc["plant"]["variation"] = [{"at": duration / 3, "payload": PAYLOAD,
+                                     "friction_scale": FRICTION_SCALE}]
     if cond == "disturbance":
         sc["disturbance"] = {"wrench": DISTURBANCE, "start": duration / 4,
                              "stop": 3 * duration / 4}
     return sc
 
 
-def plant_for(cond: str, robot: Any, duration: float) -> Any:
-    """The plant robot of a condition (time-varying parameters for ``parameters``)."""
-    if cond == "parameters":
-        return robot.with_variation(duration / 3, PAYLOAD, FRICTION_SCALE)
-    return robot
-
-
-def _simulate(sc: dict[str, Any], plant: Any) -> Any:
+def _simulate(sc: dict[str, Any]) -> Any:
     from ..sim import simulate
 
-    return simulate(sc, robot=plant)
+    return simulate(sc)
 
 
 def series(run: Any, prefix: str, names: tuple[str, ...]) -> np.ndarray:
     return np.stack([run[f"{prefix}{a}"] for a in names], axis=1)
 
 
-def actual_perturbation(run: Any, model: Any, plant: Any, sc: dict[str, Any]) -> np.ndarray:
+def actual_perturbation(run: Any, model: Any, sc: dict[str, Any]) -> np.ndarray:
     """The perturbation ``psi`` (K, 3) N of the ASMC's model, eq. (1) of
     :mod:`cdprkit.control.asmc`: ``M q_dd + h - tau_f - tau`` with the controller's (nominal)
-    model at the true states, the true joint accelerations from the plant (with its parameter
-    change and the disturbance) and the applied forces."""
+    model at the true states, the true joint accelerations from the plant (with the
+    scenario's ``plant.variation`` and disturbance) and the applied forces."""
     from ..dynamics.linkage import forward_dynamics, friction_forces, joint_model, varied_robot
+    from ..dynamics.linkage_family import variation_table
     from ..kinematics.linkage import joint_acceleration, linkage_ik
+    from ..sim.scenario import scenario_from_dict
 
     t = run.t
     P = series(run, "", ("x", "y", "z"))
     V = series(run, "v_", ("x", "y", "z"))
     names = model.actuator_names
     F = series(run, "force_", names)
-    after = plant
-    tchange = np.inf
-    if getattr(plant, "variation", None) is not None:
-        tchange, pay, fs = plant.variation
-        after = varied_robot(plant, payload=pay, friction_scale=fs)
+    changes = variation_table(scenario_from_dict(sc).plant.variation)
+    plants = [model] + [varied_robot(model, payload=pay, friction_scale=fs)
+                        for _at, pay, fs in changes]
+    times = np.array([c[0] for c in changes])
     d = sc.get("disturbance")
     psi = np.empty((len(t), 3))
     for k in range(len(t)):
-        pr = after if t[k] >= tchange - 1e-12 else plant
+        pr = plants[int(np.sum(t[k] >= times - 1e-12))]
         w = np.zeros(3)
         if d is not None and d["start"] <= t[k] < d["stop"]:
             w = np.asarray(d["wrench"], float)
@@ -189,10 +186,10 @@ def tune(robot: Any, quick: bool) -> tuple[dict[str, float], list[dict[str, Any]
         for om in omega_grid(quick):
             sc = scenario("helix", traj, controller_config(c, om, robot), "nominal",
                           traj["duration"])
-            run = _simulate(sc, robot)
+            run = _simulate(sc)
             ev = run.events
             ok = (run.termination.get("completed", False)
-                  and ev.get("above_t_max_steps", 0) == 0 and ev.get("below_t_min_steps", 0) == 0)
+                  and ev["above_f_max_steps"] == 0 and ev["below_f_min_steps"] == 0)
             rm = reduce_run(run, robot.actuator_names)["rmse"] if ok else None
             table.append({"controller": c, "omega": om, "rmse": rm, "admissible": bool(ok)})
             if ok:
@@ -216,17 +213,16 @@ def run(quick: bool = False) -> StudyResult:
     for traj, spec in trajectories(quick).items():
         dur = spec["duration"]
         for cond in CONDITIONS:
-            plant = plant_for(cond, robot, dur)
             for c in CONTROLLERS:
                 cfg = controller_config(c, best[c], robot)
                 sc = scenario(traj, spec, cfg, cond, dur)
-                r = _simulate(sc, plant)
+                r = _simulate(sc)
                 check_run(r, sc["name"])
                 row = {"trajectory": traj, "controller": c, "condition": cond,
                        "omega": best[c], **reduce_run(r, names), "perturbation_fit": None}
                 psi = None
                 if c == "ASMC":
-                    psi = actual_perturbation(r, robot, plant, sc)
+                    psi = actual_perturbation(r, robot, sc)
                     est = series(r, "ctrl_", ("psi_1", "psi_2", "psi_3"))
                     row["perturbation_fit"] = perturbation_fit(psi, est, r.t)
                 rows.append(row)
