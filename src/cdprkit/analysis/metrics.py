@@ -245,10 +245,10 @@ def force_events_from_rows(commands: Any, f_min: Any, f_max: Any) -> dict[str, i
     Returns
     -------
     dict
-        ``above_f_max_steps`` / ``below_f_min_steps``: actuator-rows whose command is above
-        ``f_max`` / below ``f_min``.
+        ``force_max_steps`` / ``force_min_steps``: actuator-rows whose command is at or
+        beyond ``f_max`` / ``f_min`` (saturated).
     """
     C = np.asarray(commands, float).reshape(-1, np.shape(commands)[-1])
     lo = np.broadcast_to(np.asarray(f_min, float), C.shape[1:])
     hi = np.broadcast_to(np.asarray(f_max, float), C.shape[1:])
-    return {"above_f_max_steps": int(np.sum(C > hi)), "below_f_min_steps": int(np.sum(C < lo))}
+    return {"force_max_steps": int(np.sum(C >= hi)), "force_min_steps": int(np.sum(C <= lo))}

@@ -27,8 +27,8 @@ Stops, the family's reason table :data:`STOPS` (``status[stop_detail]`` the actu
 
 Record columns per actuator: position ``q_<a>`` (m), rate ``qd_<a>`` (m/s), applied force
 ``force_<a>`` (N) and command ``cmd_<a>`` (N) (``4 m``). Event counts (:data:`EVENTS`):
-``above_f_max_steps`` / ``below_f_min_steps``, actuator-periods whose command exceeded
-``f_max`` / fell below ``f_min`` (saturated).
+``force_max_steps`` / ``force_min_steps``, actuator-periods whose force command was at or
+beyond ``f_max`` / ``f_min`` (saturated).
 """
 
 from __future__ import annotations
@@ -148,11 +148,13 @@ def linkage_measure(x: np.ndarray, cmd: np.ndarray, wext: np.ndarray, rob: np.nd
 @njit(cache=True, inline="always", error_model="numpy")
 def linkage_react(x: np.ndarray, out: np.ndarray, wext: np.ndarray, rob: np.ndarray,
                   pc: np.ndarray, pws: np.ndarray, iws: np.ndarray, status: np.ndarray) -> None:
-    """Count saturated actuator commands (beyond ``f_max`` / below ``f_min``)."""
+    """Count saturated actuator commands (at or beyond ``f_max`` / ``f_min``: the
+    controllers of the family clip their forces to the limits, so a saturated command is one
+    *at* a limit)."""
     for i in range(3):
-        if out[i] > rob[ROB_F_MAX + i]:
+        if out[i] >= rob[ROB_F_MAX + i]:
             status[ST_TMAX_STEPS] += 1
-        elif out[i] < rob[ROB_F_MIN + i]:
+        elif out[i] <= rob[ROB_F_MIN + i]:
             status[ST_TMIN_STEPS] += 1
 
 
@@ -226,7 +228,7 @@ STOPS = {END_OF_STROKE: FamilyStop("end of stroke", _stroke_message),
          SINGULAR_TYPE1: FamilyStop("type-1 singularity", _type1_message),
          SINGULAR_TYPE2: FamilyStop("type-2 singularity", _type2_message)}
 #: event counts: actuator-periods with a saturated force command
-EVENTS = (("above_f_max_steps", ST_TMAX_STEPS), ("below_f_min_steps", ST_TMIN_STEPS))
+EVENTS = (("force_max_steps", ST_TMAX_STEPS), ("force_min_steps", ST_TMIN_STEPS))
 
 
 def _refuse(cond: bool, msg: str) -> None:

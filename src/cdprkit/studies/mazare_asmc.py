@@ -189,7 +189,7 @@ def tune(robot: Any, quick: bool) -> tuple[dict[str, float], list[dict[str, Any]
             run = _simulate(sc)
             ev = run.events
             ok = (run.termination.get("completed", False)
-                  and ev["above_f_max_steps"] == 0 and ev["below_f_min_steps"] == 0)
+                  and ev["force_max_steps"] == 0 and ev["force_min_steps"] == 0)
             rm = reduce_run(run, robot.actuator_names)["rmse"] if ok else None
             table.append({"controller": c, "omega": om, "rmse": rm, "admissible": bool(ok)})
             if ok:
