@@ -74,7 +74,8 @@ def test_parameter_change_during_the_run():
 @pytest.mark.parametrize(("ctrl", "extra", "pattern"), [
     ({"type": "computed_torque"}, {}, "use a controller whose command kind is FORCE"),
     ({"type": "asmc"}, {"plant": {"model": "elastic"}}, "elastic is a cable model"),
-    ({"type": "asmc"}, {"model_errors": {"anchor_std": 0.01}}, "only mass_scale and friction_scale apply"),
+    ({"type": "asmc"}, {"model_errors": {"anchor_std": 0.01}},
+     "only mass_scale and friction_scale apply"),
     ({"type": "asmc"}, {"sensors": {"quantize_encoders": True}}, "cable-winch encoder"),
     ({"type": "joint_pid"}, {}, "does not apply to it"),
 ])

@@ -118,7 +118,8 @@ def test_force_command_kind_is_refused_for_cable_robots():
 
     cable = load_robot("planar4")
     sc = scenario_from_dict({"robot": "planar4", "duration": 0.1})
-    with pytest.raises(CdprError, match="FORCE .* is for linkage robots"):
+    with pytest.raises(CdprError,
+                       match=r"FORCE \(prismatic actuator forces\) is for linkage robots"):
         prepare_plant(cable, sc, cable.home_pose, np.zeros(cable.n_dof),
                       int(CommandKind.FORCE), 1e-3)
 
@@ -158,7 +159,7 @@ def test_several_changes_keep_the_fields_left_out():
         {"at": 0.3, "payload": 0.5, "friction_scale": 2.0}]}))
     np.testing.assert_array_equal(two.data, same.data)
     first = simulate(tracking(fl, plant={"variation": [{"at": 0.1, "payload": 0.5}]}))
-    k = int(round(0.3 * 1000))
+    k = round(0.3 * 1000)
     np.testing.assert_array_equal(two.data[:k + 1], first.data[:k + 1])
     assert not np.array_equal(two.data[k + 2:], first.data[k + 2:])
 
@@ -166,11 +167,14 @@ def test_several_changes_keep_the_fields_left_out():
 @pytest.mark.parametrize(("plant", "pattern"), [
     ({"variation": [{"at": 0.3, "payload": 0.1}, {"at": 0.2, "payload": 0.2}]},
      r"plant\.variation\[1\]\.at: the changes must be in increasing time"),
-    ({"variation": [{"at": 0.3}]}, r"plant\.variation\[0\]: the change at 0\.3 s needs payload or friction_scale"),
-    ({"variation": [{"at": -1, "payload": 0.1}]}, r"plant\.variation\[0\]\.at: .*greater than or equal to 0"),
+    ({"variation": [{"at": 0.3}]},
+     r"plant\.variation\[0\]: the change at 0\.3 s needs payload or friction_scale"),
+    ({"variation": [{"at": -1, "payload": 0.1}]},
+     r"plant\.variation\[0\]\.at: .*greater than or equal to 0"),
     ({"variation": [{"at": 0.1, "friction_scale": -1}]},
      r"plant\.variation\[0\]\.friction_scale: .*greater"),
-    ({"variation": [{"at": 0.1, "payload": 0.1, "mass": 2}]}, r"plant\.variation\[0\]\.mass: unknown field"),
+    ({"variation": [{"at": 0.1, "payload": 0.1, "mass": 2}]},
+     r"plant\.variation\[0\]\.mass: unknown field"),
 ])
 def test_variation_schema_errors_name_the_field(plant, pattern):
     from cdprkit.sim.scenario import scenario_from_dict

@@ -135,7 +135,7 @@ class Variation(_Strict):
     ``model_errors`` for the model's own errors). Linkage robots (p2us3) only."""
 
     at: float = Field(ge=0, description="s, time of the change")
-    payload: float | None = Field(None, description="kg added to the platform from `at` on "
+    payload: float | None = Field(None, description="kg, added to the platform from `at` on "
                                   "(negative: lighter; the platform mass stays > 0)")
     friction_scale: float | None = Field(
         None, ge=0, description="factor on the robot file's rail friction from `at` on")
@@ -149,7 +149,11 @@ class Variation(_Strict):
 
 
 class ScenarioPlant(PlantConfig):
-    """``plant:`` section of a scenario: the plant model and its parameter changes."""
+    """``plant:`` section of a scenario: the plant model and its parameter changes.
+
+    ``stable_step`` also takes YAML booleans: ``off`` / ``false`` / ``no`` mean ``"off"`` and
+    ``on`` / ``true`` / ``yes`` mean ``"error"`` (the check on, as by default).
+    """
 
     variation: list[Variation] = Field(
         default_factory=list, description="parameter changes during the run, e.g. [{at: 2.0, "
