@@ -44,7 +44,7 @@ def test_offsets_sizes_and_compiled_offsets_agree() -> None:
             assert sum(s.stop - s.start for s in sl.values()) == lay.size(n, m)
             for field in lay.names:
                 assert LO.at(lay.coef(field), n, m) == sl[field].start == lay.offset(field, n, m)
-    assert LO.STATUS_SIZE == 8 and LO.ROB_HEADER == 19
+    assert LO.STATUS_SIZE == 10 and LO.ROB_HEADER == 19
 
 
 def test_pack_refuses_missing_unknown_and_missized_fields() -> None:

@@ -240,3 +240,27 @@ def test_family_loop_key_covers_the_inlined_callees(monkeypatch):
 
     monkeypatch.setattr(inspect, "getsource", edited)
     assert L._family_tag(fam) != before
+
+
+def test_variation_example_through_the_cli(tmp_path, capsys):
+    import json
+    from pathlib import Path
+
+    from cdprkit.cli import main
+    from cdprkit.sim import load_scenario
+    from cdprkit.sim.run import Run
+
+    ex = Path(__file__).resolve().parents[1] / "examples" / "p2us3_fl_variation.yaml"
+    sc = load_scenario(ex)
+    assert [v.at for v in sc.plant.variation] == [1.0, 1.5]
+    code = main(["simulate", str(ex), "--out", str(tmp_path / "run"), "--json", "--no-plots"])
+    out = json.loads(capsys.readouterr().out)
+    assert code == 0 and out["termination"]["completed"]
+    assert set(out["events"]) == {"force_max_steps", "force_min_steps"}
+    from cdprkit.runs import read_run_dir
+
+    run: Run = read_run_dir(tmp_path / "run")
+    e = np.linalg.norm(np.column_stack([run[a] - run[f"{a}_ref"] for a in "xyz"]), axis=1)
+    t = run.t
+    # the payload (1.0-1.5 s) pulls feedback linearisation off more than the friction alone
+    assert e[(t > 1.1) & (t < 1.5)].max() > 3 * e[(t > 0.5) & (t < 1.0)].max()
