@@ -454,7 +454,9 @@ class LinkageRobot:
                        friction_scale: float = 1.0) -> LinkageRobot:
         """This robot as a plant whose platform gains ``payload`` kg and whose rail friction
         is scaled by ``friction_scale`` at ``time`` s of a simulation (time-varying parameters,
-        unknown to a controller's model; the robot file is unchanged)."""
+        unknown to a controller's model; the robot file is unchanged). A scenario file says
+        the same (and more: several changes) with ``plant.variation``; a run refuses both
+        together."""
         from dataclasses import replace
 
         from ..errors import InputError
