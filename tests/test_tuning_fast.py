@@ -132,3 +132,32 @@ def test_batch_metrics_one_pass_equals_the_metric_functions():
     for j in (3, 4):  # a non-finite value, a single row: no numbers, never a silent zero
         assert np.isnan(env["rmse"][j]) and np.isnan(env["effort"][j])
         assert np.isnan(env["min_tension.c1"][j]) and np.isnan(env["itae.x"][j])
+
+
+def test_tuning_runs_record_only_what_the_metrics_read():
+    from cdprkit.sim import Scenario
+    from cdprkit.tuning import Evaluator, make_setup
+    from cdprkit.tuning.evaluate import metric_columns
+
+    sc = {**BASE, "duration": 0.2, "controller": CONTROLLERS[0]}
+    setup = make_setup([sc], ["controller.kp"], "rmse + 1e-9 * effort",
+                       ["min_tension >= t_min"])
+    ev = Evaluator(setup)
+    X = np.array([[300.0], [800.0]])
+    res = ev.evaluate(X, keep_metrics=True)
+    full = Evaluator(setup)
+    full.bases = [dict(b) for b in setup.scenarios]  # every column recorded
+    for b in full.bases:
+        b.pop("record", None)
+    ref = full.evaluate(X, keep_metrics=True)
+    if "record" in Scenario.model_fields:  # the simulator records a column list
+        assert ev.bases[0]["record"] == metric_columns(ev.robots[0])
+        assert set(ev.variants(0, X[:1])[0].columns) == set(metric_columns(ev.robots[0]))
+        assert len(full.variants(0, X[:1])[0].columns) > len(metric_columns(ev.robots[0]))
+    else:
+        assert "record" not in ev.bases[0]
+    assert "record" not in setup.scenarios[0]  # the user's scenario (best.yaml) is untouched
+    np.testing.assert_array_equal(res["objective"], ref["objective"])
+    np.testing.assert_array_equal(res["constraints"], ref["constraints"])
+    for k, v in ref["metrics"][0].items():
+        np.testing.assert_array_equal(res["metrics"][0][k], v, err_msg=k)

@@ -3,6 +3,8 @@ interruptions in the middle of a generation."""
 
 from __future__ import annotations
 
+import functools
+import inspect
 import pickle
 import threading
 
@@ -139,6 +141,7 @@ def _patched_batch(monkeypatch, when, action):
 
     raw, calls = sim.simulate_batch, [0]
 
+    @functools.wraps(raw)  # the same signature (the evaluator looks for `cancel`)
     def batch(*a, **k):
         calls[0] += 1
         if calls[0] == when:
@@ -183,3 +186,19 @@ def test_ctrl_c_mid_generation_keeps_the_finished_ones(tmp_path, monkeypatch):
     assert sorted(set(df["generation"])) == [1, 2]
     monkeypatch.undo()
     _same(resume(tmp_path / "b"), full)
+
+
+def test_a_cancel_during_a_batch_never_records_cut_runs(monkeypatch):
+    import cdprkit.sim as sim
+
+    cancellable = "cancel" in inspect.signature(sim.simulate_batch).parameters
+    token = threading.Event()
+    _patched_batch(monkeypatch, 2, token.set)  # set as generation 2's batch starts
+    res = tune(SC, PARAMS, "rmse", population=3, generations=3, seed=5, cancel=token,
+               write=False)
+    assert res.status == "cancelled"
+    # a batch that stops on the token discards its generation; one that cannot stop
+    # finishes it, and the token is seen before generation 3
+    assert res.generations_done == (1 if cancellable else 2)
+    assert res.evaluations["completed"].all()
+    assert not res.evaluations["status"].str.contains("interrupted").any()

@@ -253,6 +253,31 @@ def make_setup(scenarios: Sequence[Any], params: Sequence[str], objective: str |
                  record_every, tuple(gain_names)).with_token()
 
 
+def metric_columns(robot: Any) -> list[str]:
+    """The recorded columns :func:`~.metrics.batch_metrics` reads (the time, the pose and its
+    reference, the commands, the plant tensions)."""
+    return (["t"] + list(robot.dof_names) + [f"{d}_ref" for d in robot.dof_names]
+            + [f"cmd_{c}" for c in robot.cable_names]
+            + [f"tension_{c}" for c in robot.cable_names])
+
+
+def recording_columns() -> bool:
+    """Whether scenarios take a ``record`` list of columns (the simulator then writes only
+    those: a narrower record array, less memory to write and to read for the metrics)."""
+    from ..sim import Scenario
+
+    return "record" in Scenario.model_fields
+
+
+def _batch_cancels() -> bool:
+    """Whether :func:`cdprkit.sim.simulate_batch` takes a ``cancel`` token."""
+    import inspect
+
+    from ..sim import simulate_batch
+
+    return "cancel" in inspect.signature(simulate_batch).parameters
+
+
 class Cancelled(Exception):
     """An evaluation stopped by its cancellation token (its generation is not finished)."""
 
@@ -280,6 +305,9 @@ class Evaluator:
         self.setup = setup
         self.robots = [compile_robot(RobotSpec.model_validate(r)) for r in setup.robots]
         self.bases = [copy.deepcopy(s) for s in setup.scenarios]
+        if recording_columns():  # the runs are private: record only what the metrics read
+            for b, robot in zip(self.bases, self.robots, strict=True):
+                b["record"] = metric_columns(robot)
         if materialise and setup.files:
             self._tmp = tempfile.TemporaryDirectory(prefix="cdpr-tune-")
             where = {}
@@ -353,11 +381,15 @@ class Evaluator:
             p0 = preps[ok[0]]
             rows = -(-p0.K // self.setup.record_every)
             per = max(1, BATCH_BYTES // (8 * rows * len(p0.columns)))
+            # a simulate_batch that takes the token stops mid-batch: its runs are then cut
+            # short, so the evaluation is cancelled (never told as infeasible runs)
+            stop = {"cancel": cancel} if cancel is not None and _batch_cancels() else {}
             for a in range(0, len(ok), per):
                 check_cancel(cancel)
                 part = ok[a:a + per]
                 res = simulate_batch([preps[j] for j in part],
-                                     record_every=self.setup.record_every)
+                                     record_every=self.setup.record_every, **stop)
+                check_cancel(cancel if stop else None)
                 for j, r in zip(part, res, strict=True):
                     runs[j] = r
             if s not in self._layouts:  # the columns the batch result names
