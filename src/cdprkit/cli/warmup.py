@@ -12,7 +12,8 @@ import typer
 from ._common import err_console, print_json
 
 #: one short run per plant path and command kind the library's examples use: the rigid and
-#: rigid-winch point-mass paths, the elastic and servo paths, the general rigid-body path
+#: rigid-winch point-mass paths, the elastic and servo paths, the general rigid-body path, the
+#: linkage family
 _RUNS = (
     {"robot": "planar4", "plant": {"model": "rigid"},
      "controller": {"type": "cartesian_pd", "kp": 900.0, "kd": 60.0}},
@@ -25,6 +26,10 @@ _RUNS = (
     {"robot": "arascam", "plant": {"model": "elastic", "substeps": "auto"},
      "controller": {"type": "wave"}},
     {"robot": "cogiro", "plant": {"model": "rigid"}, "controller": {"type": "computed_torque"}},
+    # the linkage family (3-[P-2(US)]): its own plant kernels and loop, both of its controllers
+    {"robot": "p2us3", "plant": {"model": "rigid"}, "controller": {"type": "asmc"}},
+    {"robot": "p2us3", "plant": {"model": "rigid"},
+     "controller": {"type": "feedback_linearization"}},
 )
 
 

@@ -120,7 +120,8 @@ class Disturbance(_Strict):
         "wrench", description="wrench: a force on the platform; state: tau_d on the state")
     lambda_: float | list[float] | None = Field(
         None, alias="lambda", description="kind state: tau_d = lambda 1 (one number or 2n "
-        "values; SI per second)")
+        "values; m/s, rad/s on the pose, m/s^2, rad/s^2 on the twist)",
+        json_schema_extra={"unit": "state units/s"})
 
     wrench: list[float] | None = Field(
         None, description="Constant wrench, one value per DOF (N, N m).")
@@ -225,9 +226,11 @@ class Noise(_Strict):
         "gaussian", description="gaussian (standard deviations per field) or sinusoids")
     band: list[float] = Field(
         default_factory=lambda: [10.0, 140.0],
-        description="kind sinusoids: [low, high] Hz of the tone frequencies")
+        description="kind sinusoids: [low, high] Hz of the tone frequencies",
+        json_schema_extra={"unit": "Hz"})
     amplitude: float | None = Field(None, ge=0, description="kind sinusoids: the amplitude a "
-                                    "(1 when relative, else SI)")
+                                    "(1 when relative, else SI)",
+                                    json_schema_extra={"unit": "1 or SI"})
     relative: bool = Field(True, description="kind sinusoids: y (1 + a s) (else y + a s)")
     fields: list[MeasField] | None = Field(
         None, description="kind sinusoids: measured fields with this noise; default all")
