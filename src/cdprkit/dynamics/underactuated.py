@@ -89,21 +89,22 @@ def model_vector(robot: Robot) -> np.ndarray:
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def _zyx(ca, sa, cb, sb, cg, sg):
+    """The nine entries (row by row) of ``R = Rz(alpha) Ry(beta) Rx(gamma)`` from the
+    cosines and sines of the angles; generic in the scalar type (float or complex)."""
+    return (ca * cb, ca * sb * sg - sa * cg, ca * sb * cg + sa * sg,
+            sa * cb, sa * sb * sg + ca * cg, sa * sb * cg - ca * sg,
+            -sb, cb * sg, cb * cg)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def _rot_accel(ca, sa, cb, sb, cg, sg, v3, v4, v5, t0, t1, t2, mv):
     """Euler-angle accelerations (3 scalars) at the angles of cosines / sines ``ca .. sg``
     and rates ``v3 .. v5`` under the torque ``t`` about the centre of mass (world frame):
     ``omega_dot = R I^-1 R^T (t - omega x R I R^T omega)``, then
     ``theta_ddot = E^-1 (omega_dot - E_dot theta_dot)``. Linear in ``t``; generic in the
     scalar type (complex for the complex-step derivatives of :func:`jacobian_into`)."""
-    r00 = ca * cb
-    r01 = ca * sb * sg - sa * cg
-    r02 = ca * sb * cg + sa * sg
-    r10 = sa * cb
-    r11 = sa * sb * sg + ca * cg
-    r12 = sa * sb * cg - ca * sg
-    r20 = -sb
-    r21 = cb * sg
-    r22 = cb * cg
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = _zyx(ca, sa, cb, sb, cg, sg)
     # angular velocity of the Euler rates (world frame) and its velocity-product part
     w0 = -sa * v4 + ca * cb * v5
     w1 = ca * v4 + sa * cb * v5
@@ -151,15 +152,7 @@ def _accel(q0, q1, q2, q3, q4, q5, v3, v4, v5, u, mv):
     ca, sa = np.cos(q3), np.sin(q3)
     cb, sb = np.cos(q4), np.sin(q4)
     cg, sg = np.cos(q5), np.sin(q5)
-    r00 = ca * cb
-    r01 = ca * sb * sg - sa * cg
-    r02 = ca * sb * cg + sa * sg
-    r10 = sa * cb
-    r11 = sa * sb * sg + ca * cg
-    r12 = sa * sb * cg - ca * sg
-    r20 = -sb
-    r21 = cb * sg
-    r22 = cb * cg
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = _zyx(ca, sa, cb, sb, cg, sg)
     f0 = f1 = f2 = t0 = t1 = t2 = 0.0 * q0
     oa = MV_HEADER
     ob = MV_HEADER + 3 * m
@@ -233,15 +226,7 @@ def jacobian_into(x: np.ndarray, u: np.ndarray, Te: float, mv: np.ndarray,
     ca, sa = np.cos(q3), np.sin(q3)
     cb, sb = np.cos(q4), np.sin(q4)
     cg, sg = np.cos(q5), np.sin(q5)
-    r00 = ca * cb
-    r01 = ca * sb * sg - sa * cg
-    r02 = ca * sb * cg + sa * sg
-    r10 = sa * cb
-    r11 = sa * sb * sg + ca * cg
-    r12 = sa * sb * cg - ca * sg
-    r20 = -sb
-    r21 = cb * sg
-    r22 = cb * cg
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = _zyx(ca, sa, cb, sb, cg, sg)
     # rotation axes of the Euler angles (world frame): d(R b)/d theta_j = k_j x (R b)
     kb0, kb1 = -sa, ca
     kg0, kg1, kg2 = r00, r10, r20
@@ -409,15 +394,7 @@ def ustar_into(xh: np.ndarray, qd: np.ndarray, kp: np.ndarray, kd: np.ndarray,
     ca, sa = np.cos(xh[3]), np.sin(xh[3])
     cb, sb = np.cos(xh[4]), np.sin(xh[4])
     cg, sg = np.cos(xh[5]), np.sin(xh[5])
-    r00 = ca * cb
-    r01 = ca * sb * sg - sa * cg
-    r02 = ca * sb * cg + sa * sg
-    r10 = sa * cb
-    r11 = sa * sb * sg + ca * cg
-    r12 = sa * sb * cg - ca * sg
-    r20 = -sb
-    r21 = cb * sg
-    r22 = cb * cg
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = _zyx(ca, sa, cb, sb, cg, sg)
     # omega, omega_dot* = E a_ang + E_dot theta_dot
     w0 = -sa * v4 + ca * cb * v5
     w1 = ca * v4 + sa * cb * v5
