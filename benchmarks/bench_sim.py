@@ -186,11 +186,11 @@ CIRCLE = {**PLANAR, "trajectory": {"type": "circle", "radius": 0.05, "period": 2
 
 
 def _loop_peer(p):
-    """The numba RK4 loop peer on ``p``'s inputs: a zero-argument callable and its output
-    array (K, 4 + m: state and commanded tensions per period)."""
+    """The numba RK4 loop peer on ``p``'s inputs: a zero-argument callable returning its
+    output array (K, 4 + m: state and commanded tensions per period), allocated per call as
+    ``simulate`` allocates its record."""
     model = PlanarModel(p)
-    rec = np.empty((p.K, 4 + model.m))
-    return (lambda: model.loop(p.x0, p.refs, p.wext, p.dt, rec)), rec
+    return lambda: model.loop(p.x0, p.refs, p.wext, p.dt, np.empty((p.K, 4 + model.m)))
 
 
 def _check_loop(run, rec) -> None:
@@ -214,14 +214,15 @@ def _dotted(gains: list[dict]) -> list[dict]:
 
 
 def _batch_peer(preps):
-    """The numba ``prange`` batch peer on the variants' inputs (gains per variant)."""
+    """The numba ``prange`` batch peer on the variants' inputs (gains per variant): a
+    zero-argument callable returning its record (N, K, 4 + m)."""
     p0 = preps[0]
     model = PlanarModel(p0)
     X0 = np.ascontiguousarray(np.stack([q.x0 for q in preps]))
     KP = np.ascontiguousarray(np.stack([q.params[0:2] for q in preps]))
     KD = np.ascontiguousarray(np.stack([q.params[2:4] for q in preps]))
-    REC = np.empty((len(preps), p0.K, 4 + model.m))
-    return (lambda: model.batch(X0, p0.refs, p0.wext, p0.dt, KP, KD, REC)), REC
+    shape = (len(preps), p0.K, 4 + model.m)  # allocated per call, as simulate_batch does
+    return lambda: model.batch(X0, p0.refs, p0.wext, p0.dt, KP, KD, np.empty(shape))
 
 
 def _check_batch(runs, REC) -> None:
@@ -285,12 +286,12 @@ def cases(quick: bool) -> list[Case]:
     dur = 1.999 if quick else 9.999
     e2e = {**CIRCLE, "duration": dur}
     pe2e = prepare(e2e)
-    loop_peer, loop_rec = _loop_peer(pe2e)
+    loop_peer = _loop_peer(pe2e)
     # the batch: N variants differing in gains, against the numba prange peer
     nb, bdur = (64, 1.999) if quick else (256, 9.999)
     bvars = _batch_variants(nb, bdur)
     bpreps = [prepare(v) for v in bvars]
-    batch_peer, batch_rec = _batch_peer(bpreps)
+    batch_peer = _batch_peer(bpreps)
     base = bpreps[0]
     gains = [{"kp": 300.0 + i, "kd": 40.0 + 0.1 * i} for i in range(nb)]
     simulate_batch(bpreps[:2])  # compile
@@ -299,23 +300,23 @@ def cases(quick: bool) -> list[Case]:
         Case("sim.planar4_simulate_vs_numba_loop", lambda: simulate(e2e),
              peer="numba RK4 loop (benchmarks/peers/sim_planar.py)", peer_fn=loop_peer,
              items=pe2e.K, target="ours <= 1.5x the peer's time (ratio >= 0.67)",
-             check=lambda: (loop_peer(), _check_loop(simulate(e2e), loop_rec))),
+             check=lambda: _check_loop(simulate(e2e), loop_peer())),
         Case("sim.planar4_run_prepared_vs_numba_loop", lambda: run_prepared(pe2e),
              peer="numba RK4 loop (benchmarks/peers/sim_planar.py)", peer_fn=loop_peer,
              items=pe2e.K, target="ratio >= 0.67", api="kernel",
-             check=lambda: (loop_peer(), _check_loop(run_prepared(pe2e), loop_rec))),
+             check=lambda: _check_loop(run_prepared(pe2e), loop_peer())),
         Case(f"sim.planar4_batch{nb}_dicts_vs_numba_prange",
              lambda: simulate_batch(bvars), peer="numba prange batch (peers/sim_planar.py)",
              peer_fn=batch_peer, items=nb * base.K, target="ratio >= 1.0",
              threads=threads, peer_threads=threads,
-             check=lambda: (batch_peer(), _check_batch(simulate_batch(bvars), batch_rec))),
+             check=lambda: _check_batch(simulate_batch(bvars), batch_peer())),
         Case(f"sim.planar4_batch{nb}_with_params_vs_numba_prange",
              lambda: simulate_batch([base.with_params(g) for g in _dotted(gains)]),
              peer="numba prange batch (peers/sim_planar.py)", peer_fn=batch_peer,
              items=nb * base.K, target="ratio >= 1.0", threads=threads,
              peer_threads=threads,
-             check=lambda: (batch_peer(), _check_batch(
-                 simulate_batch([base.with_params(g) for g in _dotted(gains)]), batch_rec))),
+             check=lambda: _check_batch(
+                 simulate_batch([base.with_params(g) for g in _dotted(gains)]), batch_peer())),
         Case("sim.prepare_planar4_10s", lambda: prepare({**CIRCLE, "duration": 10.0}),
              target="<= 500 us (a library robot)"),
         Case("sim.prepare_planar4_10s_first", lambda: (_clear_prepare_caches(), prepare(

@@ -97,3 +97,37 @@ def test_numpy_sim_peers_agree_with_cdprkit():
     cmd = np.array([peer.control(x, r) for x, r in zip(xs, p.refs, strict=False)])
     np.testing.assert_allclose(cmd, run.signals("cmd_"), rtol=1e-12, atol=1e-9)
     np.testing.assert_allclose(peer.solve_ivp(p, len(run)), ours, rtol=0, atol=1e-8)
+
+
+def test_report_verdicts_are_computed_from_the_row():
+    """RESULTS.md's "meets target" column reads each target's clauses against the row."""
+    from report import verdict
+
+    def row(target, ours_us=2.0, ratio=None, items=1, value=None):
+        return {"target": target, "ours_us": ours_us, "ratio": ratio, "items": items,
+                "value": value}
+
+    assert verdict(row("<= 3 us, >= 4x", 2.9, 4.1)) == "yes"
+    assert verdict(row("<= 3 us, >= 4x", 3.1, 9.0)) == "no"  # the time clause fails
+    assert verdict(row("<= 3 us, >= 4x", 2.0, 3.9)) == "no"  # the ratio clause fails
+    assert verdict(row("ours <= 1.5x the peer's time (ratio >= 0.67)", 9.0, 0.7)) == "yes"
+    assert verdict(row("ours <= 1.5x the peer's time (ratio >= 0.67)", 9.0, 0.6)) == "no"
+    assert verdict(row(">= 5e6 robot-steps/s on 2 cores", 200.0, items=1000)) == "yes"
+    assert verdict(row(">= 5e6 robot-steps/s on 2 cores", 300.0, items=1000)) == "no"
+    assert verdict(row("< 30 s (30e6 us)", 29e6)) == "yes"
+    assert verdict(row("< 30 s (30e6 us)", 31e6)) == "no"
+    assert verdict(row("> 1 (batched generation faster)", ratio=1.2)) == "yes"
+    assert verdict(row("<= 1.3x (record_every=1)", None, value=1.04)) == "yes"
+    assert verdict(row("<= 1.3x (record_every=1)", None, value=1.4)) == "no"
+    assert verdict(row("cost per step only; not the same system", ratio=2.0)) == ""
+
+
+def test_results_page_tables_are_generated_from_their_json():
+    """Every table of RESULTS.md is report.py's rendering of the JSON it names."""
+    from report import HERE, blocks, render
+
+    found = blocks((HERE / "RESULTS.md").read_text())
+    assert len(found) >= 4
+    for kind, name, body in found:
+        assert body == render(kind, HERE / name) + "\n", (
+            f"RESULTS.md block {name} is stale: run `python benchmarks/report.py --update`")

@@ -52,9 +52,9 @@ export default {
         const source = this.rows.concat([last.tip]);
         plots.chart.setOption(
           {
+            // the x axes end at the data (max: "dataMax"); only the last title changes
             dataset: { source },
-            xAxis: last.titles.map(() => ({ max: last.tip[0] > 0 ? last.tip[0] : 1 })),
-            title: last.titles.map((text) => ({ text })),
+            title: last.titles.map((text, i) => (i === last.titles.length - 1 ? { text } : {})),
           },
           { notMerge: false, lazyUpdate: true, silent: true },
         );

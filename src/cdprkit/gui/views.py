@@ -137,8 +137,8 @@ def time_panels_option(t: np.ndarray, stamp: str,
         titles.append({"text": f"{title}   [{stamp}]" if last and stamp else title,
                        "top": f"{top:.1f}%", "left": 60,
                        "textStyle": {"fontSize": 13}})
-        xs.append({"type": "value", "gridIndex": i, "min": 0,
-                   "max": round(float(t[-1]), 4) if len(t) else 1, "axisLabel": _EDGELESS,
+        xs.append({"type": "value", "gridIndex": i, "min": 0, "max": "dataMax",
+                   "axisLabel": _EDGELESS,
                    "name": "t (s)" if i == len(panels) - 1 else "", "nameLocation": "middle",
                    "nameGap": 20})
         ys.append({"type": "value", "gridIndex": i, "name": unit, "scale": True,
@@ -146,7 +146,7 @@ def time_panels_option(t: np.ndarray, stamp: str,
         for k, n in enumerate(names):
             series.append({"name": n, "type": "line", "symbol": "none", "xAxisIndex": i,
                            "yAxisIndex": i, "encode": {"x": 0, "y": j + k},
-                           "sampling": "lttb", "animation": False})
+                           "animation": False})
         cols += [Y[:, k] for k in range(Y.shape[1])]
         j += Y.shape[1]
     legend = list(dict.fromkeys(s["name"] for s in series))
