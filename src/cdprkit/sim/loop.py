@@ -607,8 +607,9 @@ def prepare(scenario: Scenario | dict[str, Any], robot: Robot | None = None,
                  seen)
         meas0 = seen
         cols += estimate_columns(robot.dof_names) + list(getattr(est, "aux_names", ()))
-    kept, idx = select_record(sc.record, cols, record_groups(
-        robot.dof_names, robot.cable_names, cols))
+    kept, idx = ((cols, []) if sc.record is None else  # the default: every column
+                 select_record(sc.record, cols, record_groups(robot.dof_names,
+                                                              robot.cable_names, cols)))
     cstate0 = np.ascontiguousarray(ctrl.initial_state(meas0, refs[0]), dtype=np.float64)
     return Prepared(sc, robot, ctrl, dt, K, plant.nsub, method_code(sc.plant.integrator), x0,
                     cstate0, np.ascontiguousarray(ctrl.params, dtype=np.float64), rob_p, rob_c,

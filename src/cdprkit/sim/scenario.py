@@ -21,6 +21,7 @@ Every number must be finite (``.nan`` and ``.inf`` are refused, naming the field
 
 from __future__ import annotations
 
+import functools
 import math
 import re
 from pathlib import Path
@@ -209,6 +210,14 @@ class ScenarioPlant(PlantConfig):
         return v
 
 
+@functools.cache
+def _sinusoid_defaults(cls: type[BaseModel]) -> dict[str, Any]:
+    """The defaults of the ``kind: sinusoids`` fields of ``cls`` (computed once: pydantic's
+    ``get_default`` inspects the default factory's signature on every call)."""
+    return {f: cls.model_fields[f].get_default(call_default_factory=True)
+            for f in _SINUSOID_FIELDS}
+
+
 class Noise(_Strict):
     """Measurement noise.
 
@@ -259,9 +268,8 @@ class Noise(_Strict):
                 raise field_error(("amplitude",), "kind sinusoids needs an amplitude (0.03: "
                                   "+-3 % of the signal when relative)")
         else:
-            defaults = type(self).model_fields
-            extra = [f for f in _SINUSOID_FIELDS
-                     if getattr(self, f) != defaults[f].get_default(call_default_factory=True)]
+            defaults = _sinusoid_defaults(type(self))
+            extra = [f for f in _SINUSOID_FIELDS if getattr(self, f) != defaults[f]]
             if extra:
                 raise field_error((extra[0],), "applies to kind sinusoids (add kind: "
                                   "sinusoids)")
