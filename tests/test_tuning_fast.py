@@ -63,7 +63,8 @@ def test_plain_gains_equal_the_rebuilt_controller(ctrl):
 def test_every_controller_with_plain_gains_is_checked():
     from cdprkit.control.base import controller_class, known_controllers
 
-    declared = {c for c in known_controllers() if controller_class(c).plain_gains}
+    declared = {c for c in known_controllers() if controller_class(c).plain_gains
+                and controller_class(c).__module__.startswith("cdprkit.")}  # not tests' own
     assert declared == {c["type"] for c in CONTROLLERS}
 
 
