@@ -213,6 +213,11 @@ def test_run_watch_stop_metrics_save(server: tuple[str, Path], browser: object,
     page.get_by_label("kp (1/s^2)").fill("900")
     page.get_by_label("kd (1/s)").fill("60")
     page.get_by_label("duration (s)", exact=True).fill("60")  # long: stopped by hand below
+    # the value travels to the server as an event; on a loaded machine give it time before
+    # Run reads the form (a CI run once started the default 4 s run, which ended before Stop
+    # was clicked)
+    page.keyboard.press("Tab")
+    page.wait_for_timeout(500)
     page.screenshot(path=tmp_path / "1-setup.png")
     assert page.get_by_label("kp (1/s^2)").input_value() == "900"
     plot = page.locator('[aria-label^="tracking error, cable tensions"]')
