@@ -68,6 +68,7 @@ from .spec import (
     Positive,
     WorkspaceSpec,
     _Strict,
+    check_schema_version,
     field_error,
 )
 
@@ -175,12 +176,7 @@ class LinkageSpec(_Strict):
         None, min_length=3, max_length=3,
         description="Reference pose (x, y, z) (default: centre of the workspace box).")
 
-    @field_validator("schema_version")
-    @classmethod
-    def _version(cls, v: int) -> int:
-        if v != SCHEMA_VERSION:
-            raise ValueError(f"this version is not supported (expected {SCHEMA_VERSION})")
-        return v
+    _version = field_validator("schema_version")(check_schema_version)
 
     @model_validator(mode="before")
     @classmethod

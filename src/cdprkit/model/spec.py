@@ -94,6 +94,13 @@ Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
 
 
+def check_schema_version(cls: type, v: int) -> int:
+    """The ``schema_version`` validator of every robot file family (cable and linkage)."""
+    if v != SCHEMA_VERSION:
+        raise ValueError(f"this version is not supported (expected {SCHEMA_VERSION})")
+    return v
+
+
 def field_error(loc: tuple[str | int, ...], msg: str) -> PydanticCustomError:
     """A validation error raised by a model-level check but located at ``loc`` below the model.
 
@@ -234,12 +241,7 @@ class RobotSpec(_Strict):
     home_pose: list[Finite] | None = Field(
         None, description="Pose at which every motor angle is zero (default: bounds centre).")
 
-    @field_validator("schema_version")
-    @classmethod
-    def _version(cls, v: int) -> int:
-        if v != SCHEMA_VERSION:
-            raise ValueError(f"this version is not supported (expected {SCHEMA_VERSION})")
-        return v
+    _version = field_validator("schema_version")(check_schema_version)
 
     @model_validator(mode="before")
     @classmethod
