@@ -3,9 +3,12 @@
 ``ours`` evaluates a generation the way ``cdpr tune`` does (variants built from the
 parameter rows, one ``simulate_batch``, metrics, objective and constraints). Peers:
 
-* the raw ``simulate_batch`` of the same 64 variants, prepared beforehand: the ratio
-  ``peer / ours`` is the share of the wall time spent in the rollouts, so the tuning
-  overhead is ``1 - ratio`` (target <= 10 %);
+* the rollouts alone: :meth:`Evaluator.rollouts` of the same 64 variants, prepared
+  beforehand: the very ``simulate_batch`` calls an evaluation makes (same recorded
+  columns, ``record_every`` and batch parts), so the ratio ``peer / ours`` is the share of
+  the wall time spent in the rollouts and the tuning overhead (building the variants,
+  reducing the runs to metrics, objective and constraints) is ``1 - ratio`` (target
+  <= 10 %);
 * the same generation with every individual's scenario edited and prepared in full instead
   of ``Prepared.with_params`` variants of one preparation;
 * one ``simulate`` call per individual (what a tuning loop without batches does);
@@ -24,9 +27,10 @@ import numba
 import numpy as np
 
 from _harness import Case
-from cdprkit.sim import simulate, simulate_batch
+from cdprkit.sim import simulate
 from cdprkit.tuning import DaskBackend, LocalBackend, ParamSpec, make_setup
 from cdprkit.tuning.evaluate import Evaluator
+from cdprkit.tuning.metrics import batch_metrics
 
 SCENARIO = {"name": "bench-p4", "robot": "planar4", "duration": 2.0, "control_rate": 1000.0,
             "plant": {"model": "rigid_winch"},
@@ -52,17 +56,25 @@ def cases(quick: bool) -> list[Case]:
     by_dict.with_params = False  # every individual's scenario prepared in full
     by_dict.evaluate(X[:2])
     preps = ev.variants(0, X)
-    simulate_batch(preps[:2])  # compile / load the batch kernel
+    ev.rollouts(0, preps[:2])  # compile / load the batch kernel
     local.evaluate(setup, X[:2])
+
+    def same_rollouts() -> None:
+        """The peer's runs are the evaluation's: the same objective from their metrics."""
+        env = batch_metrics(ev.rollouts(0, preps), ev._layouts[0])
+        want = local.evaluate(setup, X)["objective"]
+        if not np.array_equal(ev.objective(env), want):
+            raise AssertionError("the rollouts peer does not run the evaluation's rollouts")
     dicts = [{**SCENARIO, "controller": {**SCENARIO["controller"], "kp": float(x[0]),
                                          "kd": float(x[1])}} for x in X]
     steps = n * 2001
     th = numba.get_num_threads()
     out = [
         Case(f"tuning.generation_{n}x2s_vs_raw_batch_{th}thr",
-             lambda: local.evaluate(setup, X), peer="simulate_batch of prepared variants",
-             peer_fn=lambda: simulate_batch(preps), items=steps,
-             target="ratio >= 0.9 (tuning overhead <= 10 %)"),
+             lambda: local.evaluate(setup, X),
+             peer="the evaluation's own rollouts (simulate_batch of its prepared variants)",
+             peer_fn=lambda: ev.rollouts(0, preps), items=steps, threads=th, peer_threads=th,
+             target="ratio >= 0.9 (tuning overhead <= 10 %)", check=same_rollouts),
         Case(f"tuning.generation_{n}x2s_with_params_vs_prepare_each_{th}thr",
              lambda: local.evaluate(setup, X), peer="variants prepared from edited scenarios",
              peer_fn=lambda: by_dict.evaluate(X), items=steps,

@@ -60,6 +60,56 @@ def test_plain_gains_equal_the_rebuilt_controller(ctrl):
         assert p.controller.config.model_dump()[f] == cur  # the original is untouched
 
 
+@pytest.mark.parametrize("ctrl", CONTROLLERS, ids=lambda c: c["type"])
+def test_with_params_many_equals_with_params_row_by_row(ctrl):
+    from cdprkit.sim import simulate_batch
+
+    p = prepare({**BASE, "controller": ctrl})
+    gains = type(p.controller).plain_gains
+    dof = p.robot.dof_names
+    cur = p.controller.config.model_dump()
+    # whole gains, one entry of another, a value equal to the current one (with_params
+    # leaves that field as it is), refused values (negative, NaN) among valid rows
+    names = [f"controller.{gains[0]}", f"controller.{gains[-1]}_{dof[1]}"]
+    rng = np.random.default_rng(7)
+    X = rng.uniform(1.0, 900.0, size=(7, 2))
+    same0 = cur[gains[0]] if not isinstance(cur[gains[0]], list) else None
+    if same0 is not None:
+        X[1, 0] = same0
+    X[2, 0], X[4, 1] = -3.0, np.nan
+    X[5, 0] = 0.0
+    assert p._gain_plan(names) is not None  # the whole-population path, not row by row
+    many = _many_equals_rows(p, names, X)
+    ok = [q for q in many if not isinstance(q, Exception)]
+    assert len(ok) == 5
+    # the runs are the runs of the row-by-row variants, bit for bit
+    ref_runs = simulate_batch([p.with_params({k: float(v) for k, v in zip(names, row)})
+                               for row, q in zip(X, many) if not isinstance(q, Exception)])
+    for a, b in zip(simulate_batch(ok), ref_runs, strict=True):
+        np.testing.assert_array_equal(a.data, b.data)
+        assert a.metadata == b.metadata
+    assert p.controller.config.model_dump() == cur  # the original is untouched
+    # with a name that is not a plain gain (a limit) every row goes through with_params
+    if "i_limit" in cur:
+        _many_equals_rows(p, ["controller.i_limit", names[0]],
+                          np.array([[3.0, 50.0], [4.0, 70.0], [-1.0, 70.0]]))
+
+
+def _many_equals_rows(p, names, X):
+    many = p.with_params_many(names, X)
+    assert len(many) == len(X)
+    for row, q in zip(X, many, strict=True):
+        try:
+            ref = p.with_params({k: float(v) for k, v in zip(names, row, strict=True)})
+        except ConfigError as e:
+            assert isinstance(q, ConfigError) and str(q) == str(e)
+            continue
+        _same(q, ref)
+        assert q.scenario.model_dump() == ref.scenario.model_dump()
+        assert q.refs is p.refs
+    return many
+
+
 def test_every_controller_with_plain_gains_is_checked():
     from cdprkit.control.base import controller_class, known_controllers
 

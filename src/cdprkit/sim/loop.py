@@ -183,6 +183,131 @@ class Prepared:
         new.estimator, new.eparams, new.estate0, new.meas0 = est, eparams, estate0, meas0
         return new
 
+    def with_params_many(self, names: Sequence[str], values: np.ndarray
+                         ) -> list[Prepared | CdprError]:
+        """``[self.with_params(dict(zip(names, row))) for row in values]``, with the error a
+        row raises in its place, built for a whole population at once (tuning).
+
+        Parameters
+        ----------
+        names : sequence of str
+            Dotted names from :meth:`param_paths`.
+        values : ndarray (N, len(names))
+            One row of values per variant.
+
+        Returns
+        -------
+        list of Prepared or CdprError
+            Equal to the :meth:`with_params` calls (the tests compare them). When every name
+            is a controller plain gain (``controller.kp``, ``controller.kp_x``; see
+            :meth:`cdprkit.control.base.Controller.with_gains`), the names are resolved and
+            the values checked once for all rows (finite, and >= 0 but for limits), the
+            parameter vectors written as one matrix and the derived entries recomputed per
+            row; only the controller, its config and the scenario are copied per row. Any
+            other name, or a row with a refused value, goes through :meth:`with_params`.
+        """
+        values = np.atleast_2d(np.asarray(values, dtype=float))
+        plan = self._gain_plan(list(names))
+        rows = range(values.shape[0])
+        if plan is None:
+            return [self._with_params_or_error(names, values[j]) for j in rows]
+        ctrl = self.controller
+        dump = ctrl.config.model_dump()
+        P = np.repeat(np.ascontiguousarray(ctrl.params, dtype=np.float64)[None],
+                      values.shape[0], axis=0)
+        ok = np.ones(values.shape[0], dtype=bool)
+        for c, (field, entry, idx) in enumerate(plan):
+            v = values[:, c]
+            ok &= np.isfinite(v)
+            if not field.endswith(("_min", "_max")):
+                ok &= v >= 0
+            P[:, idx if entry is None else idx[entry:entry + 1]] = v[:, None]
+        fields = list(dict.fromkeys(f for f, _, _ in plan))
+        out: list[Prepared | CdprError] = []
+        for j in rows:
+            if not ok[j]:
+                out.append(self._with_params_or_error(names, values[j]))
+                continue
+            cfg = {k: (list(v) if isinstance(v, list) else v) for k, v in dump.items()}
+            for c, (field, entry, idx) in enumerate(plan):
+                x = float(values[j, c])
+                if entry is None:
+                    cfg[field] = x
+                else:
+                    cur = cfg[field]
+                    vec = list(cur) if isinstance(cur, list) else [cur] * len(idx)
+                    vec[entry] = x
+                    cfg[field] = vec
+            update = {f: (float(cfg[f]) if not isinstance(cfg[f], list)
+                          else [float(x) for x in cfg[f]])
+                      for f in fields if cfg[f] != dump.get(f)}
+            params = P[j]
+            if len(update) < len(fields):  # with_gains leaves an unchanged field's entries
+                for field, _, idx in plan:
+                    if field not in update:
+                        params[idx] = ctrl.params[idx]
+            new_ctrl = copy.copy(ctrl)
+            new_ctrl.config = ctrl.config.model_copy(update=update)
+            new_ctrl.params = params
+            new_ctrl.derive_params(params)
+            new = copy.copy(self)
+            new.scenario = self.scenario.model_copy(update={"controller": cfg})
+            new.controller, new.params = new_ctrl, params
+            new.cstate0 = np.ascontiguousarray(new_ctrl.initial_state(self.meas0, self.refs[0]),
+                                               dtype=float)
+            out.append(new)
+        return out
+
+    def _with_params_or_error(self, names: Sequence[str], row: np.ndarray
+                              ) -> Prepared | CdprError:
+        try:
+            return self.with_params({k: float(v) for k, v in zip(names, row, strict=True)})
+        except CdprError as e:
+            return e
+
+    def _gain_plan(self, names: list[str]) -> list[tuple[str, int | None, np.ndarray]] | None:
+        """Per name ``(field, entry, indices)``: the controller plain gain it sets, which of
+        the field's entries (None: all; a per-axis name) and the field's entries in
+        ``params``; None when a name is not a plain gain set the way :meth:`with_params`
+        sets it through :meth:`~cdprkit.control.base.Controller.with_gains`."""
+        ctrl = self.controller
+        gains = getattr(ctrl, "plain_gains", ())
+        entries = getattr(ctrl, "_gain_entries", None)
+        if self.meas0 is None or not gains or entries is None or not hasattr(ctrl, "config"):
+            return None
+        fields = set(ctrl.config.model_dump())
+        plan: list[tuple[str, int | None, np.ndarray]] = []
+        for name in names:
+            section, _, key = name.partition(".")
+            if section != "controller":
+                return None
+            if key in fields:
+                field, entry = key, None
+            else:  # the per-axis name _updated resolves: DOF names first, then cables
+                hit = None
+                for axes in (self.robot.dof_names, self.robot.cable_names):
+                    hit = next(((key[:-len(a) - 1], i, len(axes)) for i, a in enumerate(axes)
+                                if key.endswith(f"_{a}") and key[:-len(a) - 1] in fields),
+                               None)
+                    if hit is not None:
+                        cur = ctrl.config.model_dump()[hit[0]]
+                        if isinstance(cur, list) and len(cur) != len(axes):
+                            hit = None
+                            continue
+                        break
+                if hit is None:
+                    return None
+                field, entry, size = hit
+            if field not in gains:
+                return None
+            idx = entries(field)
+            if idx.size == 0 or (entry is not None and idx.size != size):
+                return None
+            plan.append((field, entry, idx))
+        if len({(f, e) for f, e, _ in plan}) != len(plan):
+            return None  # a name given twice: leave it to with_params
+        return plan
+
     @property
     def n_out(self) -> int:
         return self.robot.n_cables + len(self.controller.aux_names)

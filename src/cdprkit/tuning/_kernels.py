@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 #: tracking metrics, in the order of the blocks of the metric table
 TRACK = ("ise", "iae", "itae", "mse", "rmse", "max_error", "final_error")
@@ -25,10 +25,13 @@ def table_width(n: int, m: int) -> int:
     return len(TRACK) * (n + 1) + len(CABLE) * m
 
 
-@njit(cache=True, error_model="numpy", nogil=True)
-def batch_sums(runs, act: np.ndarray, ref: np.ndarray, cmd: np.ndarray, ten: np.ndarray,
-               npos: int, out: np.ndarray) -> None:
-    """Metric table of ``N`` runs, each read once, row by row.
+@njit(cache=True, error_model="numpy", nogil=True, parallel=True)
+def batch_sums(rec: np.ndarray, slot: np.ndarray, rows: np.ndarray, act: np.ndarray,
+               ref: np.ndarray, cmd: np.ndarray, ten: np.ndarray, npos: int,
+               out: np.ndarray) -> None:
+    """Metric table of ``N`` runs stored in one record array, each run read once, row by
+    row, the runs in parallel over numba's threads (each run's sums in the same order as on
+    one thread, so the numbers do not depend on the thread count).
 
     With the sample times ``t_k`` (``k = 0 .. K-1``, ``tau = t - t_0``, ``T = t_{K-1} -
     t_0``) and the trapezoid rule ``int f dt = sum_k w_k f_k``, ``w_k = (t_{k+1} -
@@ -42,8 +45,11 @@ def batch_sums(runs, act: np.ndarray, ref: np.ndarray, cmd: np.ndarray, ten: np.
 
     Parameters
     ----------
-    runs : numba.typed.List of ndarray (K_j, C)
-        The runs' rows (column 0 the time, s); runs may have different ``K_j``.
+    rec : ndarray (B, R, C)
+        Record array holding the runs' rows (column 0 the time, s), e.g. the one array of a
+        :func:`cdprkit.sim.simulate_batch` whose runs are its views ``rec[b, :K_b]``.
+    slot, rows : int arrays (N,)
+        Run ``j`` is ``rec[slot[j], :rows[j]]`` (runs may have different lengths).
     act, ref : int arrays (n,)
         Columns of the DOF values and of their references.
     cmd, ten : int arrays (m,)
@@ -54,8 +60,8 @@ def batch_sums(runs, act: np.ndarray, ref: np.ndarray, cmd: np.ndarray, ten: np.
         Written (layout in the module docstring); a run with fewer than two rows or any
         non-finite value read gets a row of NaN.
     """
-    for j in range(len(runs)):
-        run_metrics(runs[j], act, ref, cmd, ten, npos, out[j])
+    for j in prange(slot.shape[0]):
+        run_metrics(rec[slot[j], :rows[j]], act, ref, cmd, ten, npos, out[j])
 
 
 @njit(cache=True, error_model="numpy", nogil=True)

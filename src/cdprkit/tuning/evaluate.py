@@ -335,9 +335,11 @@ class Evaluator:
         The one place where parameter values become runs. Controller and estimator
         parameters go through :meth:`cdprkit.sim.Prepared.with_params` of the scenario
         prepared once (the reference, disturbance, initial state and step checks are
-        shared); any other path (model errors, noise, disturbance, seeds) is written into a
-        copy of the scenario mapping, which is prepared per row. A row the scenario refuses
-        gives the error instead of a variant (the individual is infeasible).
+        shared; when they are the only paths, all rows at once through
+        :meth:`~cdprkit.sim.Prepared.with_params_many`); any other path (model errors,
+        noise, disturbance, seeds) is written into a copy of the scenario mapping, which is
+        prepared per row. A row the scenario refuses gives the error instead of a variant
+        (the individual is infeasible).
         """
         from ..sim import prepare
 
@@ -346,6 +348,15 @@ class Evaluator:
         di = [j for j in range(len(self.paths)) if j not in gi]
         dpaths = [self.paths[j] for j in di]
         dint = [self.setup.integer[j] for j in di]
+        if gi and not di:  # one preparation, every row's gains at once
+            try:
+                if s not in self._prepared:
+                    self._prepared[s] = prepare(with_values(self.bases[s], [], np.zeros(0),
+                                                            [], []), robot=self.robots[s])
+            except CdprError as e:
+                return [e] * X.shape[0]
+            return self._prepared[s].with_params_many([names[j] for j in gi],
+                                                      np.asarray(X, float)[:, gi])
         out: list[Any] = []
         for x in X:
             try:
@@ -363,37 +374,47 @@ class Evaluator:
                 out.append(e)
         return out
 
+    def rollouts(self, s: int, preps: Sequence[Any], cancel: Any = None) -> list[Any]:
+        """The runs of scenario ``s``'s prepared variants ``preps`` (from :meth:`variants`;
+        an exception in place of a refused variant gives None in its place).
+
+        The rollouts of an evaluation, and nothing else: :func:`cdprkit.sim.simulate_batch`
+        of the valid variants, every ``record_every``-th period, in as few parts as fit in
+        :data:`BATCH_BYTES` of record array (``cancel`` checked before every part:
+        :class:`Cancelled`). The benchmarks time this against a whole evaluation, so the
+        difference is the tuning's own overhead.
+        """
+        from ..sim import simulate_batch
+
+        runs: list[Any] = [None] * len(preps)
+        ok = [j for j, p in enumerate(preps) if not isinstance(p, Exception)]
+        if not ok:
+            return runs
+        p0 = preps[ok[0]]
+        rows = -(-p0.K // self.setup.record_every)
+        per = max(1, BATCH_BYTES // (8 * rows * len(p0.columns)))
+        # a simulate_batch that takes the token stops mid-batch: its runs are then cut
+        # short, so the evaluation is cancelled (never told as infeasible runs)
+        stop = {"cancel": cancel} if cancel is not None and _batch_cancels() else {}
+        for a in range(0, len(ok), per):
+            check_cancel(cancel)
+            part = ok[a:a + per]
+            res = simulate_batch([preps[j] for j in part],
+                                 record_every=self.setup.record_every, **stop)
+            check_cancel(cancel if stop else None)
+            for j, r in zip(part, res, strict=True):
+                runs[j] = r
+        if s not in self._layouts:  # the columns the batch result names
+            self._layouts[s] = Layout(runs[ok[0]].columns, self.robots[s])
+        return runs
+
     def run_scenario(self, s: int, X: np.ndarray, cancel: Any = None
                      ) -> tuple[dict[str, np.ndarray], list[str]]:
         """Metric arrays (N,) of scenario ``s`` and one status string per row (``cancel``
         checked before every batch: :class:`Cancelled`)."""
-        from ..sim import simulate_batch
-
-        N = X.shape[0]
         preps = self.variants(s, X)
-        status = ["ok"] * N
-        ok = [j for j, p in enumerate(preps) if not isinstance(p, Exception)]
-        for j, p in enumerate(preps):
-            if isinstance(p, Exception):
-                status[j] = f"invalid: {p}"
-        runs: list[Any] = [None] * N
-        if ok:
-            p0 = preps[ok[0]]
-            rows = -(-p0.K // self.setup.record_every)
-            per = max(1, BATCH_BYTES // (8 * rows * len(p0.columns)))
-            # a simulate_batch that takes the token stops mid-batch: its runs are then cut
-            # short, so the evaluation is cancelled (never told as infeasible runs)
-            stop = {"cancel": cancel} if cancel is not None and _batch_cancels() else {}
-            for a in range(0, len(ok), per):
-                check_cancel(cancel)
-                part = ok[a:a + per]
-                res = simulate_batch([preps[j] for j in part],
-                                     record_every=self.setup.record_every, **stop)
-                check_cancel(cancel if stop else None)
-                for j, r in zip(part, res, strict=True):
-                    runs[j] = r
-            if s not in self._layouts:  # the columns the batch result names
-                self._layouts[s] = Layout(runs[ok[0]].columns, self.robots[s])
+        status = ["ok" if not isinstance(p, Exception) else f"invalid: {p}" for p in preps]
+        runs = self.rollouts(s, preps, cancel)
         layout = self._layouts.get(s) or Layout(_columns(self.robots[s], self.bases[s]),
                                                 self.robots[s])
         env = batch_metrics([r if r is not None else _NoRun() for r in runs], layout)
