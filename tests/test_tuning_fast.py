@@ -83,8 +83,9 @@ def test_with_params_many_equals_with_params_row_by_row(ctrl):
     ok = [q for q in many if not isinstance(q, Exception)]
     assert len(ok) == 5
     # the runs are the runs of the row-by-row variants, bit for bit
-    ref_runs = simulate_batch([p.with_params({k: float(v) for k, v in zip(names, row)})
-                               for row, q in zip(X, many) if not isinstance(q, Exception)])
+    ref_runs = simulate_batch(
+        [p.with_params({k: float(v) for k, v in zip(names, row, strict=True)})
+         for row, q in zip(X, many, strict=True) if not isinstance(q, Exception)])
     for a, b in zip(simulate_batch(ok), ref_runs, strict=True):
         np.testing.assert_array_equal(a.data, b.data)
         assert a.metadata == b.metadata
