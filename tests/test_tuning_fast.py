@@ -143,7 +143,7 @@ def test_fast_path_refuses_what_the_config_refuses():
 def test_batch_metrics_one_pass_equals_the_metric_functions():
     from cdprkit.analysis.metrics import tracking_metrics
     from cdprkit.sim import Run, simulate_batch
-    from cdprkit.tuning.metrics import Layout, batch_metrics
+    from cdprkit.tuning.metrics import Layout, batch_metrics, record_stores
 
     sc = {**BASE, "duration": 0.3, "controller": CONTROLLERS[0],
           "disturbance": {"wrench": [0.0, 0.0], "start": 0.05}}
@@ -157,7 +157,19 @@ def test_batch_metrics_one_pass_equals_the_metric_functions():
     bad[5, runs[0].columns.index("tension_c2")] = np.nan
     runs += [Run(runs[0].columns, bad, runs[0].metadata),
              Run(runs[0].columns, runs[0].data[:1].copy(), runs[0].metadata)]
-    env = batch_metrics(runs, Layout(p.columns, p.robot))
+    layout = Layout(p.columns, p.robot)
+    env = batch_metrics(runs, layout)
+    # the batch's runs are read in place from its one record array, the others alone
+    stores = record_stores(runs)
+    assert [s[1].tolist() for s in stores] == [[0, 1, 2], [3]]  # (the single row: none)
+    assert stores[0][0] is runs[0].data.base and stores[0][3].tolist() == [
+        len(r) for r in runs[:3]]
+    # ... with the numbers of runs given one by one as copies, bit for bit
+    copies = [Run(r.columns, r.data.copy(), r.metadata) for r in reversed(runs)]
+    alone = batch_metrics(copies, layout)
+    assert len(record_stores(copies)) == 4
+    for k, v in env.items():
+        np.testing.assert_array_equal(alone[k][::-1], v, err_msg=k)
     dof, cables = p.robot.dof_names, p.robot.cable_names
     names = {"ise": "ISE", "iae": "IAE", "itae": "ITAE", "mse": "MSE", "rmse": "RMSE",
              "max_error": "max_abs"}

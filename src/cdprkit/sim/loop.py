@@ -246,11 +246,11 @@ class Prepared:
                 for field, _, idx in plan:
                     if field not in update:
                         params[idx] = ctrl.params[idx]
-            new_ctrl = copy.copy(ctrl)
+            new_ctrl = _shallow_copy(ctrl)
             new_ctrl.config = ctrl.config.model_copy(update=update)
             new_ctrl.params = params
             new_ctrl.derive_params(params)
-            new = copy.copy(self)
+            new = _shallow_copy(self)
             new.scenario = self.scenario.model_copy(update={"controller": cfg})
             new.controller, new.params = new_ctrl, params
             new.cstate0 = np.ascontiguousarray(new_ctrl.initial_state(self.meas0, self.refs[0]),
@@ -315,6 +315,21 @@ class Prepared:
     @property
     def has_est(self) -> bool:
         return self.estimator is not None
+
+
+def _shallow_copy(obj: Any) -> Any:
+    """``copy.copy(obj)`` of a plain object (a new instance sharing its attribute values),
+    without the pickle protocol ``copy.copy`` goes through (a few times faster); objects
+    that customise copying or have no ``__dict__`` go through ``copy.copy``."""
+    cls = type(obj)
+    if (hasattr(cls, "__copy__") or hasattr(cls, "__slots__") or not hasattr(obj, "__dict__")
+            or cls.__reduce_ex__ is not object.__reduce_ex__
+            or cls.__reduce__ is not object.__reduce__
+            or cls.__getstate__ is not object.__getstate__):
+        return copy.copy(obj)
+    new = object.__new__(cls)
+    new.__dict__.update(obj.__dict__)
+    return new
 
 
 def _config_paths(section: str, obj: Any, robot: Robot) -> list[str]:
