@@ -185,8 +185,9 @@ class Prepared:
 
     def with_params_many(self, names: Sequence[str], values: np.ndarray
                          ) -> list[Prepared | CdprError]:
-        """``[self.with_params(dict(zip(names, row))) for row in values]``, with the error a
-        row raises in its place, built for a whole population at once (tuning).
+        """``[self.with_params({k: float(v) for k, v in zip(names, row)}) for row in
+        values]``, with the error a row raises in its place, built for a whole population at
+        once (tuning).
 
         Parameters
         ----------
