@@ -10,7 +10,8 @@ parameter rows, one ``simulate_batch``, metrics, objective and constraints). Pee
   reducing the runs to metrics, objective and constraints) is ``1 - ratio`` (target
   <= 10 %);
 * the same generation with every individual's scenario edited and prepared in full instead
-  of ``Prepared.with_params`` variants of one preparation;
+  of variants of one preparation (``Prepared.with_params_many``, the gains of the whole
+  population at once);
 * one ``simulate`` call per individual (what a tuning loop without batches does);
 * the same generation on a 2-worker Dask ``LocalCluster`` (process workers, loopback)
   against the local evaluation.
@@ -101,8 +102,8 @@ def overhead(generations: int = 7, n: int = 64) -> dict[str, float]:
     load shifts both parts alike. Both variant paths, interleaved generation by generation.
 
     Returns medians over ``generations`` (s), the overhead fractions, and the shares of the
-    wall time spent building the variants (``Prepared.with_params``) and reducing the runs to
-    metrics (``batch_metrics``) on the ``with_params`` path.
+    wall time spent building the variants (``Evaluator.variants``: ``with_params_many`` of
+    one preparation) and reducing the runs to metrics (``batch_metrics``) on that path.
     """
     import statistics
     import time
