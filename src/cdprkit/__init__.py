@@ -13,13 +13,7 @@ controllers of the literature, and score runs with the error metrics the papers 
 from __future__ import annotations
 
 import importlib
-from importlib.metadata import PackageNotFoundError, version
 from typing import TYPE_CHECKING, Any
-
-try:
-    __version__ = version("cdprkit")
-except PackageNotFoundError:  # pragma: no cover - running from a source tree
-    __version__ = "0+unknown"
 
 #: the top-level names and their modules, imported on first use (PEP 562): ``import cdprkit``
 #: stays cheap, so that the ``cdpr`` entry point (:mod:`cdprkit._console`) can catch a Ctrl-C
@@ -40,7 +34,22 @@ if TYPE_CHECKING:  # pragma: no cover
     from .model import Robot, RobotSpec, library_names, load_robot, load_spec
 
 
+def _version() -> str:
+    """The installed distribution's version (``importlib.metadata`` costs more to import than
+    the rest of ``import cdprkit``, so it loads on first use of ``__version__`` only)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("cdprkit")
+    except PackageNotFoundError:  # pragma: no cover - running from a source tree
+        return "0+unknown"
+
+
 def __getattr__(name: str) -> Any:
+    if name == "__version__":
+        value: Any = _version()
+        globals()[name] = value
+        return value
     module = _LAZY.get(name)
     if module is None:
         raise AttributeError(f"module 'cdprkit' has no attribute {name!r}")

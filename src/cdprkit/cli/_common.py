@@ -17,7 +17,8 @@ from rich.table import Table
 
 from ..errors import InputError
 from ..io.files import to_jsonable
-from ..model import Robot, load_robot
+from ..model.loading import load_robot
+from ..model.robot import Robot
 
 # Wide enough for the tables when the output is piped (rich falls back to 80 columns).
 console = Console(width=None if sys.stdout.isatty() else 132)

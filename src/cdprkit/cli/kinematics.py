@@ -1,4 +1,8 @@
-"""``cdpr robots``, ``cdpr show``, ``cdpr ik``, ``cdpr fk``."""
+"""``cdpr robots``, ``cdpr show``, ``cdpr ik``, ``cdpr fk``.
+
+Each command imports what it uses only (``cdpr ik`` loads the IK kernels, not the FK solvers
+or the linkage family): a one-pose command is mostly process start-up.
+"""
 
 from __future__ import annotations
 
@@ -8,18 +12,7 @@ import numpy as np
 import typer
 
 from ..errors import InputError
-from ..kinematics import (
-    fk,
-    fk_closed_form,
-    fk_from_motor_angles,
-    has_closed_form,
-    ik,
-    lengths_from_motor_angles,
-    pose_from_user,
-)
-from ..kinematics.poses import as_poses
-from ..model import is_linkage, library_names, load_robot
-from . import _linkage
+from ..model.loading import is_linkage, library_names, load_robot
 from ._common import (
     FLAG,
     ROBOT_HELP,
@@ -64,6 +57,8 @@ def show(robot: RobotArg, json_out: JsonOpt = False) -> None:
     """Show a robot: geometry, winches, limits, bounds, source and assumptions."""
     r = load_robot(robot)
     if is_linkage(r):
+        from . import _linkage
+
         return _linkage.show(r, json_out)
     if json_out:
         print_json({
@@ -99,8 +94,12 @@ def show(robot: RobotArg, json_out: JsonOpt = False) -> None:
 def ik_cmd(robot: RobotArg, pose: PoseOpt, json_out: JsonOpt = False) -> None:
     """Inverse kinematics at a pose: lengths, unit vectors, structure matrix, motor angles
     (p2us3 linkage robots: actuator positions and the Jacobian)."""
+    from ..kinematics.inverse import ik
+
     r = load_robot(robot)
     if is_linkage(r):
+        from . import _linkage
+
         return _linkage.ik(r, pose, json_out)
     q = user_pose(r, pose)
     res = ik(r, q)
@@ -136,8 +135,14 @@ def fk_cmd(
     json_out: JsonOpt = False,
 ) -> None:
     """Forward kinematics from cable lengths or motor angles (p2us3: from --joints)."""
+    from ..kinematics.forward import fk, fk_closed_form, fk_from_motor_angles, has_closed_form
+    from ..kinematics.motor import lengths_from_motor_angles
+    from ..kinematics.poses import as_poses, pose_from_user
+
     r = load_robot(robot)
     if is_linkage(r):
+        from . import _linkage
+
         return _linkage.fk(r, joints, json_out, **{"--lengths": lengths, "--motor-angles":
                            motor_angles, "--guess": guess, "--closed-form": closed_form})
     if joints is not None:

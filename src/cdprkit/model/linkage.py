@@ -520,8 +520,3 @@ def compile_linkage(spec: LinkageSpec) -> LinkageRobot:
                         actuator_names=tuple(a.name or f"a{i + 1}" for i, a in enumerate(acts)),
                         metadata=spec.metadata.model_dump(), spec=spec.model_copy(deep=True),
                         **ro)
-
-
-def is_linkage(robot: Any) -> bool:
-    """True for a compiled linkage-family robot."""
-    return isinstance(robot, LinkageRobot)

@@ -7,17 +7,20 @@ file, the field path (``cables[2].t_min``) and what was expected.
 
 from __future__ import annotations
 
+import sys
 from importlib import resources
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import yaml
 from pydantic import BaseModel, ValidationError
 
 from ..errors import ConfigError, UnknownNameError
-from .linkage import LinkageRobot, LinkageSpec, compile_linkage
 from .robot import Robot, compile_robot
 from .spec import RobotSpec
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .linkage import LinkageRobot, LinkageSpec
 
 _LIBRARY = "cdprkit.model.library"
 T = TypeVar("T", bound=BaseModel)
@@ -113,6 +116,24 @@ def validate_model(cls: type[T], data: Any, source: str) -> T:
 FAMILIES = ("cable", "p2us3")
 
 
+def _linkage_module() -> Any:
+    """:mod:`cdprkit.model.linkage`, imported when a linkage robot is first met (building its
+    pydantic schema costs as much as the cable robot's: a cable-robot run skips it)."""
+    from . import linkage
+
+    return linkage
+
+
+def is_linkage(robot: Any) -> bool:
+    """True for a compiled linkage-family robot (a
+    :class:`~cdprkit.model.linkage.LinkageRobot`).
+
+    Does not import the linkage module: before it is imported no linkage robot exists.
+    """
+    linkage = sys.modules.get(f"{__package__}.linkage")
+    return linkage is not None and isinstance(robot, linkage.LinkageRobot)
+
+
 def load_spec(name_or_path: str | Path) -> RobotSpec | LinkageSpec:
     """The validated spec of a library name or a YAML path.
 
@@ -130,7 +151,7 @@ def load_spec(name_or_path: str | Path) -> RobotSpec | LinkageSpec:
         if fam == "cable":
             data = {k: v for k, v in data.items() if k != "family"}
         elif fam == "p2us3":
-            return validate_model(LinkageSpec, data, str(path))
+            return validate_model(_linkage_module().LinkageSpec, data, str(path))
         else:
             raise ConfigError(f"{path}: family: unknown robot family {fam!r}; known families: "
                               f"{', '.join(FAMILIES)}")
@@ -144,13 +165,17 @@ def load_robot(name_or_path: str | Path | RobotSpec | Robot | LinkageSpec | Link
     Cable robots compile to :class:`Robot`, ``family: p2us3`` files to
     :class:`~cdprkit.model.linkage.LinkageRobot`.
     """
-    if isinstance(name_or_path, Robot | LinkageRobot):
+    if isinstance(name_or_path, Robot):
         return name_or_path
     if isinstance(name_or_path, RobotSpec):
         return compile_robot(name_or_path)
-    if isinstance(name_or_path, LinkageSpec):
-        return compile_linkage(name_or_path)
+    if not isinstance(name_or_path, str | Path):  # a linkage robot or spec (or a mistake)
+        linkage = _linkage_module()
+        if isinstance(name_or_path, linkage.LinkageRobot):
+            return name_or_path
+        if isinstance(name_or_path, linkage.LinkageSpec):
+            return linkage.compile_linkage(name_or_path)
     spec = load_spec(name_or_path)
-    if isinstance(spec, LinkageSpec):
-        return compile_linkage(spec)
-    return compile_robot(spec)
+    if isinstance(spec, RobotSpec):
+        return compile_robot(spec)
+    return _linkage_module().compile_linkage(spec)
