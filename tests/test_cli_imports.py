@@ -117,3 +117,23 @@ def test_fast_cache_loads_give_the_library_numbers_and_restore_numba():
     cli_res, lib_res = json.loads(cli_out), json.loads(lib_out)
     for key, value in lib_res.items():
         assert cli_res[key] == value, key
+
+
+def test_warm_ik_command_compiles_nothing():
+    """With a warm cache ``cdpr ik`` loads its kernels and compiles none (the first run of a
+    fresh checkout may compile; the second must not)."""
+    code = (
+        "from numba.core import event\n"
+        "compiled = []\n"
+        "class Spy(event.Listener):\n"
+        "    def on_start(self, ev):\n"
+        "        compiled.append(getattr(ev.data.get('dispatcher'), '__name__', '?'))\n"
+        "    def on_end(self, ev):\n"
+        "        pass\n"
+        "event.register('numba:compile', Spy())\n"
+        "from cdprkit.cli import main\n"
+        "assert main(['ik', 'ipanema1', '--pose', '0.1,0,1,0,0,5', '--json']) == 0\n"
+        "print('COMPILED', compiled)")
+    _modules_after(code)  # warms the cache if it is cold
+    _, out = _modules_after(code)
+    assert out.strip().splitlines()[-1] == "COMPILED []"
