@@ -2,7 +2,7 @@
 
 The server runs as a subprocess on a free port (stopped at the end); every wait is bounded.
 Screenshots go to pytest's ``tmp_path`` (kept by pytest for the last runs). The update rate
-seen by the browser is measured (frames rendered by the time-plot chart), with what each
+seen by the browser is measured (frames drawn by the live time plots), with what each
 frame costs there (websocket messages and bytes, the renderer processes' CPU time,
 main-thread script and task time from the DevTools protocol's ``Performance.getMetrics``)
 and the load average, and written to
@@ -36,18 +36,13 @@ pytestmark = pytest.mark.skipif(CHROMIUM is None, reason="Debian's chromium is n
 ROOT = Path(__file__).resolve().parents[1]
 WAIT = 60_000  # ms, the longest single wait
 
-#: counts the frames the time-plot chart renders in ``ms`` milliseconds (its "finished"
-#: event: one per setOption), with the simulated time of its title at both ends
+#: counts the frames the live time plots (the strip chart's canvas) draw in ``ms``
+#: milliseconds, with the simulated time of their last title at both ends
 RATE_JS = """(ms) => new Promise(res => {
-  const el = document.querySelector('[aria-label^="tracking error, cable tensions"]');
-  const chart = getElement(el).chart;
-  const stamp = () => chart.getOption().title.slice(-1)[0].text;
-  let n = 0; const h = () => { n++; };
-  const first = stamp(); const t0 = performance.now();
-  chart.on('finished', h);
-  setTimeout(() => { chart.off('finished', h);
-    res({updates: n, seconds: (performance.now() - t0) / 1000, first, last: stamp()});
-  }, ms);
+  const strip = getElement(document.querySelector('canvas.cdpr-strip'));
+  const n0 = strip.drawn, first = strip.titleText, t0 = performance.now();
+  setTimeout(() => res({updates: strip.drawn - n0, seconds: (performance.now() - t0) / 1000,
+                        first, last: strip.titleText}), ms);
 })"""
 
 

@@ -139,6 +139,27 @@ def test_row_sampler_sends_only_new_rows_and_keeps_a_regular_grid() -> None:
     assert sm.stride > 1
 
 
+def test_strip_panels_point_at_the_columns_the_echarts_plots_use() -> None:
+    from cdprkit.gui.views import strip_panels, time_panels_option
+
+    t = np.linspace(0.0, 1.0, 5)
+    panels = [("error", "m", np.ones((5, 2)), ["e_x", "e_y"]),
+              ("tensions", "N", 2 * np.ones((5, 3)), ["c1", "c2", "c3"]),
+              ("lengths", "m", 3 * np.ones((5, 3)), ["c1", "c2", "c3"])]
+    strip = strip_panels(panels)
+    assert [p["first"] for p in strip] == [1, 3, 6]
+    assert [p["names"] for p in strip] == [p[3] for p in panels]
+    # the live strip chart and the after-run ECharts plots read the same row columns
+    option = time_panels_option(t, "", panels)
+    ys = [s["encode"]["y"] for s in option["series"]]
+    assert ys == [p["first"] + k for p in strip for k in range(len(p["names"]))]
+    rows = np.array(option["dataset"]["source"])
+    for p, (_, _, Y, _) in zip(strip, panels, strict=True):
+        assert np.array_equal(rows[:, p["first"]:p["first"] + Y.shape[1]], Y)
+    with pytest.raises(ValueError, match="tensions"):
+        strip_panels([("tensions", "N", np.ones((5, 2)), ["c1"])])
+
+
 def test_robot_view_draws_cables_from_the_pulley_tangent_points() -> None:
     from cdprkit.gui import views
     from cdprkit.kinematics.pulleys import pulley_wraps
@@ -317,13 +338,17 @@ async def test_run_to_metrics_and_save(user: User) -> None:
     await user.open("/")
     user.find(marker="scenario-duration").clear().type("0.5")
     user.find(marker="speed").elements.pop().value = 0.0  # as fast as possible
-    user.find(marker="run").click()
     page = _page(user)
+    assert page.strip.visible and not page.plots.visible  # the live plots, blank
+    user.find(marker="run").click()
     await _until(lambda: page.finished is not None)
     await user.should_see(marker="metrics-table")
     table = user.find(marker="metrics-table").elements.pop()
     assert [r["axis"] for r in table.rows] == ["x", "y", "|e| position"]
     assert float(table.rows[0]["ISE"]) > 0
+    # after the run the time plots are the ECharts chart (the live strip chart hidden)
+    assert page.plots.visible and not page.strip.visible
+    assert len(page.plots.options["series"]) == 10
     user.find(marker="save-run").click()
     await _until(lambda: page.saved_dir is not None, 60)
     d = page.saved_dir

@@ -24,7 +24,7 @@ from nicegui import app, run, ui
 from ..errors import CdprError
 from ..kinematics.pulleys import pulley_wraps
 from . import forms, uploads, views
-from .live import LiveFrames, Robot2D
+from .live import LiveFrames, Robot2D, StripChart
 from .session import DONE, FAILED, PAUSED, RUNNING, LiveRun
 
 SPEEDS = {0.25: "0.25× (slow motion)", 0.5: "0.5×", 1.0: "1× (real time)", 2.0: "2×",
@@ -55,12 +55,14 @@ class GuiConfig:
     allow_python : bool
         Accept scenarios that name Python code (``cdpr gui --allow-python``).
     fps : float
-        Live-view frames per second (the chunk size follows it).
+        Live-view frames per second offered to the browser (the chunk size follows it; the
+        page polls for a new chunk twice per frame). 40, so that the page still shows 30 or
+        more when the browser or the machine skips a frame now and then.
     """
 
     run_folder: Path = field(default_factory=lambda: Path("out") / "gui")
     allow_python: bool = False
-    fps: float = 30.0
+    fps: float = 40.0
 
 
 def trajectory_models() -> dict[str, Any]:
@@ -256,7 +258,9 @@ class SimPage:
                 self._studies_panel()
             with ui.tab_panel(t_tu):
                 self._tuning_panel()
-        self.timer = ui.timer(1.0 / self.config.fps, self._tick)
+        # twice per frame: a chunk that lands just after a tick waits half a frame, not a
+        # whole one (a tick without a new chunk sends nothing)
+        self.timer = ui.timer(0.5 / self.config.fps, self._tick)
         self._on_robot()
 
     def _setup_panel(self) -> None:
@@ -332,13 +336,18 @@ class SimPage:
         self.l_error = ui.label().classes("text-negative text-sm").mark("run-error")
         with ui.row().classes("w-full no-wrap gap-2"):
             self.view_box = ui.column().classes("gap-0").style("width:44%;min-width:300px")
-            with ui.column().classes("gap-0 grow").style("min-width:0"):
-                self.plots = ui.echart({}, renderer="canvas").style("height:460px") \
-                    .classes("w-full").mark("plots") \
+            # the time plots: during a run a canvas strip chart (cheap to redraw 30 times
+            # a second), after it ECharts (zoom, tooltips); one of the two is shown
+            with ui.column().classes("gap-0 grow").style("min-width:0") \
                     .props('aria-label="tracking error, cable tensions and cable lengths '
-                           'against time"')
+                           'against time" role="img"'):
+                self.strip = StripChart().style("height:460px").classes("w-full cdpr-strip") \
+                    .mark("live-plots")
+                self.plots = ui.echart({}, renderer="canvas").style("height:460px") \
+                    .classes("w-full").mark("plots")
+                self.plots.set_visibility(False)
         with status:  # simulated time, update rate, wall time: written by the browser
-            self.live_frames = LiveFrames(self.plots).classes("flex gap-6").mark("live")
+            self.live_frames = LiveFrames(self.strip).classes("flex gap-6").mark("live")
         self.results = ui.column().classes("w-full gap-1").mark("results")
         self._buttons()
 
@@ -784,12 +793,19 @@ class SimPage:
         self.plots.update()
         self._reset_frames()
 
+    def _show_live_plots(self, live: bool) -> None:
+        """The strip chart (a run under way, or none yet) or the after-run ECharts plots."""
+        if self.strip.visible != live:
+            self.strip.set_visibility(live)
+            self.plots.set_visibility(not live)
+
     def _reset_frames(self) -> None:
         """Start the live views afresh (a new run or robot): no rows shown yet."""
         self.shown_rows = 0
         self.sampler = views.RowSampler()
         self._fresh = True
         self._state_shown = ""
+        self._show_live_plots(True)
         self.live_frames.send({"reset": True, "time": 0.0, "wall": None})
 
     def _tick(self) -> None:
@@ -861,10 +877,7 @@ class SimPage:
             self._cols = self._columns(live)
             self._trace3d = np.zeros((0, len(self._cols["trace"])))
             empty = self._plot_rows(np.zeros((0, len(live.columns))))
-            self.plots.options.clear()
-            self.plots.options.update(views.time_panels_option(empty[:, 0], "",
-                                                               self._panels(live, empty)))
-            self.plots.update()
+            self._show_live_plots(True)
         idx, thin = self.sampler.take(n)
         start = min(int(idx[0]), self.shown_rows) if len(idx) else self.shown_rows
         D = live.rows_since(start)[:n - start]
@@ -880,6 +893,8 @@ class SimPage:
             "wall": time.perf_counter() - self.t_start,
             "rows": views.rounded(self._plot_rows(sel)),
             "tip": views.rounded(self._plot_rows(last[None])[0]), "titles": titles}
+        if self._fresh:
+            msg["panels"] = views.strip_panels(self._panels(live, empty))
         self._fresh = False
         npos = live.robot.motion.n_position
         if self.view2d is not None:
@@ -905,6 +920,7 @@ class SimPage:
         self.plots.options.update(views.time_panels_option(P[:, 0], stamp,
                                                            self._panels(live, P)))
         self.plots.update()
+        self._show_live_plots(False)
         if self.view2d is not None:
             self.view2d.keep(views.robot2d_state(live.robot, last[c["pose"]],
                                                  last[c["tension"]], stamp),

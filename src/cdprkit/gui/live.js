@@ -1,6 +1,7 @@
 // One live frame per websocket message (cdprkit.gui.live.LiveFrames): the new plot rows
-// (appended to the rows kept here, thinned by half when the server says so), the robot's
-// state, the 3-D scene calls and the status. Frames are applied in requestAnimationFrame
+// (appended to the rows kept here, thinned by half when the server says so; the panels'
+// layout with a run's first frame), the robot's state, the 3-D scene calls and the status.
+// The rows go to the canvas strip chart (strip.js), the robot state to robot2d.js. Frames are applied in requestAnimationFrame
 // (several that arrived in one display frame are applied together) and acknowledged, so the
 // server never has more than a couple of frames on their way.
 export default {
@@ -15,6 +16,7 @@ export default {
   },
   mounted() {
     this.queue = [];
+    this.panels = null;
     this.rows = [];
     this.trace = [];
     this.applied = [];
@@ -32,6 +34,7 @@ export default {
       if (!q.length) return;
       for (const m of q) {
         if (m.reset) {
+          this.panels = null;
           this.rows = [];
           this.trace = [];
           this.applied = [];
@@ -40,6 +43,7 @@ export default {
           this.rows = this.rows.filter((_, i) => i % 2 === 0);
           this.trace = this.trace.filter((_, i) => i % 2 === 0);
         }
+        if (m.panels) this.panels = m.panels;
         if (m.rows) for (const r of m.rows) this.rows.push(r);
         if (m.trace) for (const r of m.trace) this.trace.push(r);
       }
@@ -48,20 +52,13 @@ export default {
       this.applied.push(now);
       while (this.applied.length && now - this.applied[0] > 1000) this.applied.shift();
       const plots = this.plots != null ? getElement(this.plots) : null;
-      if (plots && plots.chart && last.tip) {
-        const source = this.rows.concat([last.tip]);
-        plots.chart.setOption(
-          {
-            // the x axes end at the data (max: "dataMax"); only the last title changes
-            dataset: { source },
-            title: last.titles.map((text, i) => (i === last.titles.length - 1 ? { text } : {})),
-          },
-          { notMerge: false, lazyUpdate: true, silent: true },
-        );
+      if (plots && plots.draw) {
+        if (this.panels && last.tip) plots.draw(this.panels, this.rows, last.tip, last.titles);
+        else if (last.reset) plots.draw(null, [], null, null); // a new run or robot: blank
       }
       const robot = this.robot != null ? getElement(this.robot) : null;
       if (robot && last.robot) {
-        robot.draw(last.robot, last.trace_tip ? this.trace.concat([last.trace_tip]) : this.trace);
+        robot.draw(last.robot, this.trace, last.trace_tip);
       }
       const scene = this.scene != null ? getElement(this.scene) : null;
       if (scene && last.scene) scene.run_methods(last.scene);

@@ -5,10 +5,10 @@ element), which at 30 frames/s costs more than the frames themselves. So during 
 nothing on the page is updated through NiceGUI's element state: :class:`LiveFrames` sends
 each frame as one method call (new plot rows, the robot's state, the 3-D scene calls, the
 status) to a small Vue component (``live.js``) that applies it in
-``requestAnimationFrame`` to the plot chart (an ECharts ``setOption`` delta with
-``lazyUpdate``), the robot view and its own status text, and acknowledges it.
+``requestAnimationFrame`` to the time plots (:class:`StripChart`, one canvas redrawn from the
+rows kept in the browser), the robot view and its own status text, and acknowledges it.
 :class:`Robot2D` is the planar robot as an SVG (``robot2d.js``) whose frame update is a few
-attribute changes.
+attribute changes. After a run the time plots are an ECharts chart again (zoom, tooltips).
 """
 
 from __future__ import annotations
@@ -38,13 +38,19 @@ class Robot2D(Element, component="robot2d.js"):
         self.update()
 
 
+class StripChart(Element, component="strip.js"):
+    """The live time plots: stacked panels sharing the time axis on one canvas
+    (``strip.js``), drawn by :class:`LiveFrames` from the rows it keeps; the panels' layout
+    comes with a run's first frame (:func:`cdprkit.gui.views.strip_panels`)."""
+
+
 class LiveFrames(Element, component="live.js"):
     """The status text (simulated time, update rate, wall time) and the frame channel.
 
     Parameters
     ----------
-    plots : Element
-        The time-plot ``ui.echart`` (its dataset receives the rows).
+    plots : StripChart
+        The live time plots (they receive the rows).
     """
 
     def __init__(self, plots: Element) -> None:

@@ -34,6 +34,7 @@ export default {
     build() {
       const g = this.geometry;
       this.$el.replaceChildren();
+      this.traceRows = null;
       this.el("rect", { x: L, y: T, width: S, height: S, fill: "none", stroke: "#bbb" });
       for (let k = 0; k <= 4; k++) {
         const v = g.x0 + (g.span * k) / 4, w = g.y0 + (g.span * k) / 4;
@@ -100,7 +101,42 @@ export default {
       this.insetArc.setAttribute("points", state.arcs[0].map((p) => p[0] + "," + p[1]).join(" "));
       this.insetArc.setAttribute("stroke", state.colours[0]);
     },
-    draw(state, trace) {
+    // the reference and actual traces from rows [x_ref, y_ref, x, y]: the rows new since the
+    // last frame appended to the polylines' point lists and the tip (the latest row, not
+    // kept) moved, instead of re-writing 2 x 300 points; rebuilt when the rows were thinned
+    // or reset (live.js then holds a new array)
+    traces(rows, tip) {
+      if (rows !== this.traceRows || rows.length < this.traceN) {
+        this.ref.setAttribute("points", this.pts(rows));
+        this.act.setAttribute("points", this.pts(rows.map((r) => [r[2], r[3]])));
+        this.traceRows = rows;
+        this.traceN = rows.length;
+        this.tipShown = false;
+      }
+      const R = this.ref.points, A = this.act.points;
+      const put = (list, x, y) => {
+        const p = this.$el.createSVGPoint();
+        p.x = +this.X(x);
+        p.y = +this.Y(y);
+        list.appendItem(p);
+      };
+      if (this.tipShown) {  // the old tip leaves; the rows that came after it take its place
+        R.removeItem(R.numberOfItems - 1);
+        A.removeItem(A.numberOfItems - 1);
+        this.tipShown = false;
+      }
+      for (let i = this.traceN; i < rows.length; i++) {
+        put(R, rows[i][0], rows[i][1]);
+        put(A, rows[i][2], rows[i][3]);
+      }
+      this.traceN = rows.length;
+      if (tip) {
+        put(R, tip[0], tip[1]);
+        put(A, tip[2], tip[3]);
+        this.tipShown = true;
+      }
+    },
+    draw(state, trace, tip) {
       if (!this.cables) return;
       this.title.textContent = state.title || "";
       state.cables.forEach((c, i) => {
@@ -125,10 +161,7 @@ export default {
         if (this.inset) this.drawInset(state);
       }
       this.platform.setAttribute("points", this.pts(state.platform));
-      if (trace) {
-        this.ref.setAttribute("points", this.pts(trace));
-        this.act.setAttribute("points", this.pts(trace.map((r) => [r[2], r[3]])));
-      }
+      if (trace) this.traces(trace, tip);
     },
   },
 };

@@ -1,5 +1,5 @@
-"""What the live views draw, as plain data: ECharts options, the 2-D robot view, colours,
-decimation and the live plots' row sampling.
+"""What the live views draw, as plain data: ECharts options, the live strip chart's panels,
+the 2-D robot view, colours, decimation and the live plots' row sampling.
 
 Pure functions of a run's rows (and :class:`RowSampler`, explicit state); the page
 (:mod:`cdprkit.gui.app`) hands the results to NiceGUI. No geometry is computed here: the
@@ -154,6 +154,20 @@ def time_panels_option(t: np.ndarray, stamp: str,
             "legend": {"data": legend, "right": 0, "top": 0, "type": "scroll",
                        "width": "55%"},
             "dataset": {"source": rounded(np.column_stack(cols))}, "series": series}
+
+
+def strip_panels(panels: list[tuple[str, str, np.ndarray, list[str]]]) -> list[dict[str, Any]]:
+    """The live strip chart's layout (``strip.js``) of the same panels
+    ``(title, unit, Y (k, s), names)`` as :func:`time_panels_option`: per panel its title,
+    unit, series names and ``first``, the index of its first column in a row
+    ``[t, all columns]`` (column 0 is the time)."""
+    out, j = [], 1
+    for title, unit, Y, names in panels:
+        if Y.shape[1] != len(names):
+            raise ValueError(f"panel {title!r}: {Y.shape[1]} columns for {len(names)} names")
+        out.append({"title": title, "unit": unit, "names": list(names), "first": j})
+        j += Y.shape[1]
+    return out
 
 
 def workspace2d_option(result: Any, pose: np.ndarray | None) -> dict[str, Any]:
