@@ -6,7 +6,10 @@ seen by the browser is measured (frames drawn by the live time plots), with what
 frame costs there (websocket messages and bytes, the renderer processes' CPU time,
 main-thread script and task time from the DevTools protocol's ``Performance.getMetrics``)
 and the load average, and written to
-``update_rate.json`` next to the screenshots: figures, not assertions.
+``update_rate.json`` next to the screenshots: figures, not assertions. With
+``CDPR_GUI_RATE_JSON=PATH`` set, the same JSON is also written to ``PATH`` (an existing file
+is not overwritten), e.g. ``benchmarks/results/DATE-quiet-gui-rate.json`` for
+``benchmarks/RESULTS.md``.
 """
 
 from __future__ import annotations
@@ -243,6 +246,9 @@ def test_run_watch_stop_metrics_save(server: tuple[str, Path], browser: object,
     assert report.ok and "Tracking metrics" in report.text()
     rate.update(sim_start=t1, load_average=os.getloadavg())
     (tmp_path / "update_rate.json").write_text(json.dumps(rate, indent=1))
+    if out := os.environ.get("CDPR_GUI_RATE_JSON"):
+        with Path(out).open("x") as f:  # never overwrites a measurement
+            f.write(json.dumps(rate, indent=1) + "\n")
     print(f"\nbrowser update rate: {rate['updates'] / rate['seconds']:.1f} per s "
           f"({rate}); screenshots in {tmp_path}")
     page.close()

@@ -230,6 +230,8 @@ class SimPage:
     # ------------------------------------------------------------------------------ layout
     def _build(self) -> None:
         ui.add_css(".cdpr-help{white-space:pre-wrap;font-size:12px;color:#444}"
+                   ".cdpr-live>span{display:inline-block;height:1.5em;white-space:nowrap;"
+                   "overflow:hidden;contain:strict;font-variant-numeric:tabular-nums}"
                    "body{font-size:14px}")
         with ui.header().classes("items-center py-1 px-3"):
             ui.label("cdprkit · interactive simulation").classes("text-lg font-medium")

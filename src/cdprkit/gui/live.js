@@ -5,10 +5,12 @@
 // (several that arrived in one display frame are applied together) and acknowledged, so the
 // server never has more than a couple of frames on their way.
 export default {
+  // fixed-size status fields (tabular digits): a new text repaints its field and lays out
+  // nothing else on the page
   template: `<span class="cdpr-live">
-    <span class="cdpr-live-time">{{ time }}</span>
-    <span class="cdpr-live-rate">{{ rate }}</span>
-    <span class="cdpr-live-wall">{{ wall }}</span>
+    <span class="cdpr-live-time" style="width:24ch">{{ time }}</span>
+    <span class="cdpr-live-rate" style="width:14ch">{{ rate }}</span>
+    <span class="cdpr-live-wall" style="width:19ch">{{ wall }}</span>
   </span>`,
   props: { plots: Number, robot: Number, scene: Number },
   data() {

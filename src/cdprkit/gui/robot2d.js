@@ -6,7 +6,7 @@ const W = 420, H = 420, L = 58, T = 30, S = Math.min(W - L - 14, H - T - 44);
 
 export default {
   template: `<svg :viewBox="'0 0 ' + w + ' ' + h" preserveAspectRatio="xMidYMid meet"
-    style="width:100%;height:100%;font:13px sans-serif;background:#fff"></svg>`,
+    style="width:100%;height:100%;font:13px sans-serif;background:#fff;contain:strict"></svg>`,
   props: { geometry: Object, final: Object },
   data() {
     return { w: W, h: H };

@@ -49,7 +49,8 @@ function label(v, s) {
 }
 
 export default {
-  template: `<canvas style="display:block;width:100%;height:100%"></canvas>`,
+  // contain: a frame repaints the canvas only, never lays out the page around it
+  template: `<canvas style="display:block;width:100%;height:100%;contain:strict"></canvas>`,
   mounted() {
     this.ctx = this.$el.getContext("2d", { alpha: false });
     this.drawn = 0; // frames drawn (the browser test counts them)
