@@ -26,8 +26,9 @@ function step(lo, hi, n) {
 }
 
 // the axis range [lo, hi] rounded out to its step, and the step
+// (a span below 1e-9 of the values is flat: no steps finer than a float can count)
 function axis(lo, hi, n) {
-  if (!(hi > lo)) {
+  if (!(hi - lo > 1e-9 * Math.max(Math.abs(lo), Math.abs(hi)))) {
     const d = Math.abs(lo) * 0.1 || 1;
     lo -= d;
     hi += d;
@@ -39,7 +40,9 @@ function axis(lo, hi, n) {
 // the ticks of [lo, hi] at multiples of s
 function ticks(lo, hi, s) {
   const out = [];
-  for (let k = Math.ceil(lo / s - 1e-9); k * s <= hi + s * 1e-9; k++) out.push(k * s);
+  if (!(s > 0) || !isFinite(lo) || !isFinite(hi)) return out;
+  const k0 = Math.ceil(lo / s - 1e-9);
+  for (let k = k0; k * s <= hi + s * 1e-9 && k - k0 < 50; k++) out.push(k * s);
   return out;
 }
 
