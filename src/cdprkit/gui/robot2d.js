@@ -56,9 +56,11 @@ export default {
       this.el("text", { x: W - 96, y: 16, "text-anchor": "end", fill: "#ff7f0e" }).textContent =
         "— actual";
       const line = { fill: "none", "stroke-linejoin": "round" };
+      // 1 px traces (up to 300 points each, repainted every frame): thin strokes take
+      // the rasteriser's fast path
       this.ref = this.el("polyline", { ...line, stroke: "#2ca02c", "stroke-dasharray": "5 3",
-        "stroke-width": 1.5 });
-      this.act = this.el("polyline", { ...line, stroke: "#ff7f0e", "stroke-width": 1.5 });
+        "stroke-width": 1 });
+      this.act = this.el("polyline", { ...line, stroke: "#ff7f0e", "stroke-width": 1 });
       this.pulleys = (g.pulleys || []).map(() =>
         this.el("circle", { r: 0, fill: "none", stroke: "#999", "stroke-width": 1 }));
       this.arcs = (g.pulleys || []).map(() =>

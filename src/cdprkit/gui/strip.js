@@ -160,7 +160,9 @@ export default {
         c.beginPath();
         c.rect(LEFT, top, pw, ph);
         c.clip();
-        c.lineWidth = 2;
+        // 1 px: software rasterisation strokes thin lines on a fast path; at 2 px the
+        // 10 x 300-point polylines cost several times the whole frame's script
+        c.lineWidth = 1;
         for (let k = 0; k < p.names.length; k++) {
           const j = p.first + k;
           c.strokeStyle = colour(p.names[k]);
