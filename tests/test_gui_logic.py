@@ -10,7 +10,6 @@ import textwrap
 import time
 from pathlib import Path
 
-import httpx
 import numpy as np
 import pytest
 import yaml
@@ -18,6 +17,11 @@ import yaml
 pytest.importorskip("nicegui")
 
 from nicegui import core
+
+try:  # the HTTP client NiceGUI's testing uses: httpx2 from NiceGUI 4, httpx before
+    import httpx2 as httpx
+except ImportError:  # pragma: no cover - NiceGUI < 4
+    import httpx
 from nicegui.testing import User
 from nicegui.testing.user_simulation import user_simulation
 
