@@ -71,14 +71,18 @@ def _row_ok(Q: np.ndarray, k: int, lo: np.ndarray, hi: np.ndarray, check: bool) 
 
 
 @njit(cache=True, inline="always")
-def _row_in(Q: np.ndarray, k: int, B: np.ndarray) -> bool:
+def _row_in(Q: np.ndarray, k: int, B: np.ndarray) -> int:
     """:func:`_row_ok` of row ``k`` of ``Q`` against the padded bounds ``B`` (2, n) of
     :func:`padded_bounds`: twelve comparisons, nothing else (nan fails every comparison, and
-    the padded bounds are finite, so they refuse infinities too)."""
-    ok = True
+    the padded bounds are finite, so they refuse infinities too); 1 if the row passes, else 0.
+
+    The verdict is an integer on purpose: numba's alias analysis counts every boolean
+    variable as a possibly aliasing (mutable) value, and a parallel loop whose body has one
+    is compiled without ``noalias`` on its arrays (see :data:`POINT_BATCH`)."""
+    ok = 1
     for a in range(Q.shape[1]):
         x = Q[k, a]
-        ok = ok & (x >= B[0, a]) & (x <= B[1, a])
+        ok &= (x >= B[0, a]) & (x <= B[1, a])
     return ok
 
 
@@ -181,20 +185,22 @@ def ik_serial_checked(motion: int, Q: np.ndarray, C: np.ndarray, lo: np.ndarray,
 
 
 @njit(cache=True, inline="always")
-def _frame(motion: int, q: np.ndarray) -> tuple[float, ...]:
-    """``p`` (3) and ``R`` (3 x 3, row by row) of :func:`~._kernels.pose_to_frame` as
-    scalars: the same expressions (``rot_zyx_into`` for Z-Y-X Euler angles)."""
+def _frame(motion: int, Q: np.ndarray, k: int) -> tuple[float, ...]:
+    """``p`` (3) and ``R`` (3 x 3, row by row) of :func:`~._kernels.pose_to_frame` of the pose
+    ``Q[k]`` as scalars: the same expressions (``rot_zyx_into`` for Z-Y-X Euler angles).
+    Row ``k`` of a 2-d ``Q`` is read in place (a row view would count as an alias in a
+    parallel loop, see :data:`POINT_BATCH`)."""
     if motion == 0:
-        return q[0], q[1], 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
+        return Q[k, 0], Q[k, 1], 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
     if motion == 1:
-        c, s = np.cos(q[2]), np.sin(q[2])
-        return q[0], q[1], 0.0, c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0
+        c, s = np.cos(Q[k, 2]), np.sin(Q[k, 2])
+        return Q[k, 0], Q[k, 1], 0.0, c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0
     if motion == 2:
-        return q[0], q[1], q[2], 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
-    ca, sa = np.cos(q[3]), np.sin(q[3])
-    cb, sb = np.cos(q[4]), np.sin(q[4])
-    cg, sg = np.cos(q[5]), np.sin(q[5])
-    return (q[0], q[1], q[2], ca * cb, ca * sb * sg - sa * cg, ca * sb * cg + sa * sg,
+        return Q[k, 0], Q[k, 1], Q[k, 2], 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
+    ca, sa = np.cos(Q[k, 3]), np.sin(Q[k, 3])
+    cb, sb = np.cos(Q[k, 4]), np.sin(Q[k, 4])
+    cg, sg = np.cos(Q[k, 5]), np.sin(Q[k, 5])
+    return (Q[k, 0], Q[k, 1], Q[k, 2], ca * cb, ca * sb * sg - sa * cg, ca * sb * cg + sa * sg,
             sa * cb, sa * sb * sg + ca * cg, sa * sb * cg - ca * sg, -sb, cb * sg, cb * cg)
 
 
@@ -214,7 +220,8 @@ def _point_pose(motion: int, q: np.ndarray, C: np.ndarray, L: np.ndarray, U: np.
     ``nan`` unit vectors of a zero length are not reproduced: no branch per cable, the caller
     takes the general path).
     """
-    p0, p1, p2, r00, r01, r02, r10, r11, r12, r20, r21, r22 = _frame(motion, q)
+    p0, p1, p2, r00, r01, r02, r10, r11, r12, r20, r21, r22 = _frame(
+        motion, q.reshape((1, q.shape[0])), 0)
     ok = True
     for i in range(C.shape[0]):
         g3, g4, g5 = C[i, 3], C[i, 4], C[i, 5]
@@ -248,6 +255,70 @@ def _point_pose(motion: int, q: np.ndarray, C: np.ndarray, L: np.ndarray, U: np.
     return ok
 
 
+@njit(cache=True, inline="always")
+def _point_row(motion: int, Q: np.ndarray, k: int, T: np.ndarray, L: np.ndarray,
+               U: np.ndarray, W: np.ndarray, MA: np.ndarray) -> int:
+    """:func:`_point_pose` of row ``k`` of ``Q`` into row ``k`` of the batch outputs, with the
+    constants transposed, ``T`` (19, m) (:func:`_transposed`): 1 if every length is
+    positive, else 0.
+
+    The same operations in the same order as :func:`_point_pose` (bit-identical results),
+    laid out for SIMD: in the loop over the cables every load (a row of ``T``) and almost
+    every store (``L``, ``MA``, the rows of ``W``) is contiguous over the cables, so the
+    compiler computes four cables per instruction (packed square roots and divisions are the
+    same IEEE operations as scalar ones). The unit vectors ``U`` (m, 3), interleaved, would
+    stop that; they are copied from the rows of ``W`` after the loop (the planar motions,
+    whose ``W`` holds no ``u_z``, store it in the loop).
+    """
+    p0, p1, p2, r00, r01, r02, r10, r11, r12, r20, r21, r22 = _frame(motion, Q, k)
+    m = T.shape[1]
+    ok = 1
+    for i in range(m):
+        g3, g4, g5 = T[3, i], T[4, i], T[5, i]
+        bw0 = r00 * g3 + r01 * g4 + r02 * g5
+        bw1 = r10 * g3 + r11 * g4 + r12 * g5
+        bw2 = r20 * g3 + r21 * g4 + r22 * g5
+        c0 = T[0, i] - (p0 + bw0)
+        c1 = T[1, i] - (p1 + bw1)
+        c2 = T[2, i] - (p2 + bw2)
+        li = np.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
+        u0 = c0 / li  # li = 0: nan or inf (error_model="numpy"), and 0 below: fall back
+        u1 = c1 / li
+        u2 = c2 / li
+        L[k, i] = li
+        W[k, 0, i] = u0
+        W[k, 1, i] = u1
+        if motion == 1:
+            W[k, 2, i] = bw0 * u1 - bw1 * u0
+        elif motion >= 2:
+            W[k, 2, i] = u2
+        if motion == 3:
+            W[k, 3, i] = bw1 * u2 - bw2 * u1
+            W[k, 4, i] = bw2 * u0 - bw0 * u2
+            W[k, 5, i] = bw0 * u1 - bw1 * u0
+        if motion < 2:
+            U[k, i, 2] = u2
+        ok &= li > 0.0
+        MA[k, i] = T[17, i] * (li - T[16, i]) / T[18, i]
+    for i in range(m):
+        U[k, i, 0] = W[k, 0, i]
+        U[k, i, 1] = W[k, 1, i]
+        if motion >= 2:
+            U[k, i, 2] = W[k, 2, i]
+    return ok
+
+
+@njit(cache=True)
+def _transposed(C: np.ndarray) -> np.ndarray:
+    """A C-ordered copy of ``C.T`` (``np.ascontiguousarray(C.T)`` would make the transposed
+    view an alias inside the parallel kernels, see :data:`POINT_BATCH`)."""
+    T = np.empty((C.shape[1], C.shape[0]))
+    for i in range(C.shape[0]):
+        for j in range(C.shape[1]):
+            T[j, i] = C[i, j]
+    return T
+
+
 # Point-exit batch kernels, one per motion code. The code is a literal inside each loop body
 # on purpose: numba passes a closure constant (or a captured function) into a parallel loop
 # body as a run-time argument, which keeps the per-cable branches and cost 20-25 % here. One
@@ -257,28 +328,38 @@ def _point_pose(motion: int, q: np.ndarray, C: np.ndarray, L: np.ndarray, U: np.
 # the loop). ``error_model="numpy"``: a division by zero gives inf or nan (then a length is
 # zero and the row falls back) instead of a test and a raise per division; the quotients
 # are the same IEEE divisions, bit for bit.
+# The loop body indexes the 2-d and 3-d arrays in place and keeps its verdicts in integers:
+# then numba finds no alias in it (a row view ``L[k]`` or a boolean variable counts as one)
+# and compiles the body with ``noalias`` arrays (they are distinct: the outputs are fresh),
+# so that the loop over the cables in :func:`_point_row` is vectorised without run-time
+# overlap checks (with them, LLVM vectorises only from 28 cables on). With the constants
+# transposed this takes about a quarter off the compute per pose of the 8-cable robot.
 @njit(cache=True, parallel=True, error_model="numpy")
 def _point_batch_0(Q, C, B, L, U, W, MA, ok) -> None:
+    T = _transposed(C)
     for k in prange(Q.shape[0]):
-        ok[k] = _row_in(Q, k, B) & _point_pose(0, Q[k], C, L[k], U[k], W[k], MA[k])
+        ok[k] = _row_in(Q, k, B) & _point_row(0, Q, k, T, L, U, W, MA)
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
 def _point_batch_1(Q, C, B, L, U, W, MA, ok) -> None:
+    T = _transposed(C)
     for k in prange(Q.shape[0]):
-        ok[k] = _row_in(Q, k, B) & _point_pose(1, Q[k], C, L[k], U[k], W[k], MA[k])
+        ok[k] = _row_in(Q, k, B) & _point_row(1, Q, k, T, L, U, W, MA)
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
 def _point_batch_2(Q, C, B, L, U, W, MA, ok) -> None:
+    T = _transposed(C)
     for k in prange(Q.shape[0]):
-        ok[k] = _row_in(Q, k, B) & _point_pose(2, Q[k], C, L[k], U[k], W[k], MA[k])
+        ok[k] = _row_in(Q, k, B) & _point_row(2, Q, k, T, L, U, W, MA)
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
 def _point_batch_3(Q, C, B, L, U, W, MA, ok) -> None:
+    T = _transposed(C)
     for k in prange(Q.shape[0]):
-        ok[k] = _row_in(Q, k, B) & _point_pose(3, Q[k], C, L[k], U[k], W[k], MA[k])
+        ok[k] = _row_in(Q, k, B) & _point_row(3, Q, k, T, L, U, W, MA)
 
 
 POINT_BATCH = (_point_batch_0, _point_batch_1, _point_batch_2, _point_batch_3)
