@@ -203,6 +203,9 @@ def prepare_plant(robot: Robot, scenario: Any, q0: np.ndarray, nu0: np.ndarray, 
 
 def perturbed_model(rob: np.ndarray, robot: Robot, me: Any) -> np.ndarray:
     out = rob.copy()
+    if (me.mass_scale == 1.0 and me.inertia_scale == 1.0 and me.anchor_scale == 1.0
+            and not me.anchor_std > 0):  # no model error (the default): x * 1.0 is x
+        return out
     m = robot.n_cables
     out[3] *= me.mass_scale
     out[7:16] *= me.inertia_scale

@@ -21,7 +21,6 @@ import math
 import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -248,6 +247,14 @@ def _updated(obj: Any, changes: dict[str, Any], robot: Robot, section: str,
 
 
 def _sensor_vector(sc_cfg: Any, robot: Robot, dt: float) -> np.ndarray:
+    """:func:`_make_sensor_vector`, remembered per robot, control period and ``sensors``
+    section (a pure function of them; packing it was a tenth of :func:`prepare`); a copy,
+    so that every preparation owns its vector."""
+    key = ("sensors", id(robot), dt, sc_cfg.model_dump_json())
+    return _shared(key, robot, lambda: _make_sensor_vector(sc_cfg, robot, dt)).copy()
+
+
+def _make_sensor_vector(sc_cfg: Any, robot: Robot, dt: float) -> np.ndarray:
     """The sensor configuration ``sc`` (layout :data:`cdprkit.layouts.SENSOR`).
 
     Sinusoidal noise (``noise.kind: sinusoids``): the tones of
@@ -351,6 +358,12 @@ def _shared(key: tuple[Any, ...], robot: Robot | None, make: Callable[[], Any]) 
         _SHARED.clear()
     _SHARED[key] = (robot, value)
     return value
+
+
+def _stop_bounds(robot: Robot, margin: float) -> np.ndarray:
+    """The divergence limits (2, n): the pose bounds widened by ``margin`` times their span."""
+    marg = margin * (robot.upper - robot.lower)
+    return np.ascontiguousarray(np.stack([robot.lower - marg, robot.upper + marg]))
 
 
 def _times(K: int, dt: float) -> np.ndarray:
@@ -468,9 +481,13 @@ def _check_in_bounds(robot: Robot, refs: np.ndarray, q0: np.ndarray, dt: float,
     (:class:`~cdprkit.errors.PoseError` naming the component, the time and the bound)."""
     from ..errors import PoseError
 
+    lo, hi = robot.lower, robot.upper
+    if refs.shape[0] == 0 and all(  # the initial pose alone, inside: in plain floats
+            math.isfinite(v) and v - h <= 1e-12 and low - v <= 1e-12
+            for v, low, h in zip(q0.tolist(), lo.tolist(), hi.tolist(), strict=True)):
+        return  # (the checks below on the same numbers: e0 <= 1e-12, no reference rows)
     n = robot.n_dof
     npos = robot.motion.n_position
-    lo, hi = robot.lower, robot.upper
 
     def excess(q: np.ndarray) -> np.ndarray:
         return np.maximum(q - hi, lo - q)
@@ -502,23 +519,36 @@ def _check_in_bounds(robot: Robot, refs: np.ndarray, q0: np.ndarray, dt: float,
 
 
 _ROBOTS: dict[tuple[str, int, int], Robot] = {}
-_LIBRARY: dict[str, Path] = {}  # library robot name -> its file
+_LIBRARY: dict[str, str] = {}  # library robot name -> its file (absolute path)
+
+
+@functools.lru_cache(maxsize=64)
+def _columns(dof: tuple[str, ...], cables: tuple[str, ...], aux: tuple[str, ...],
+             family_columns: Callable[..., list[str]]) -> tuple[str, ...]:
+    """:func:`~cdprkit.sim.run.column_names`, remembered (a pure function of its arguments;
+    building the names cost more than a tenth of :func:`prepare`)."""
+    return tuple(column_names(dof, cables, aux, family_columns))
 
 
 def _robot(name: str) -> Robot:
     """``load_robot(name)``, remembered per file and modification time (robots are immutable;
-    reading and validating the YAML file was 70 % of :func:`prepare`)."""
+    reading and validating the YAML file was 70 % of :func:`prepare`). Strings and
+    ``os.stat`` throughout (``pathlib`` objects cost more than the rest of the lookup)."""
     from ..model.loading import library_path
 
     s = str(name)
-    path = Path(s) if s.endswith((".yaml", ".yml")) or "/" in s or Path(s).is_file() else None
+    is_path = s.endswith((".yaml", ".yml")) or "/" in s or os.path.isfile(s)
     try:
-        if path is None:  # a library name: its file stays where it is
-            path = _LIBRARY.get(s) or _LIBRARY.setdefault(s, library_path(s))
-        st = path.stat()
+        if is_path:
+            path = os.path.abspath(s)
+        else:  # a library name: its file stays where it is
+            path = _LIBRARY.get(s)
+            if path is None:
+                path = _LIBRARY.setdefault(s, os.path.abspath(library_path(s)))
+        st = os.stat(path)
     except (OSError, CdprError):
         return load_robot(name)  # its own error
-    key = (os.path.abspath(path), st.st_mtime_ns, st.st_size)
+    key = (path, st.st_mtime_ns, st.st_size)
     robot = _ROBOTS.get(key)
     if robot is None:
         if len(_ROBOTS) > 64:
@@ -579,9 +609,8 @@ def prepare(scenario: Scenario | dict[str, Any], robot: Robot | None = None,
     fam = robot_family(robot)
     plant = fam.prepare(robot, sc, q0, nu0, kind, dt)
     scv = _sensor_vector(sc.sensors, robot, dt)
-    span = robot.upper - robot.lower
-    marg = sc.stop.bounds_margin * span
-    bounds = np.ascontiguousarray(np.stack([robot.lower - marg, robot.upper + marg]))
+    bounds = _shared(("bounds", id(robot), sc.stop.bounds_margin), robot,
+                     lambda: _stop_bounds(robot, sc.stop.bounds_margin)).copy()
     wext = _shared_wrench(sc, n, times)
     x0, pc, rob_p, rob_c, cmd0 = plant.x0, plant.pc, plant.rob_p, plant.rob_c, plant.cmd0
     # initial states from the first *measured* sample (what the sensors deliver at k = 0:
@@ -594,8 +623,8 @@ def prepare(scenario: Scenario | dict[str, Any], robot: Robot | None = None,
     meas0 = np.zeros_like(mt)
     L.sense(0, mt, scv, rob_c, np.array([_seed_word(sc.sensors.seed)], dtype=np.uint64),
             np.zeros((int(scv[SC_DELAY]) + 1, mt.shape[0])), meas0)
-    cols = column_names(robot.dof_names, robot.cable_names, tuple(ctrl.aux_names),
-                        fam.record_columns)
+    cols = list(_columns(robot.dof_names, robot.cable_names, tuple(ctrl.aux_names),
+                         fam.record_columns))
     raw_meas0 = meas0
     eparams, estate0 = np.zeros(1), np.zeros(1)
     if est is not None:

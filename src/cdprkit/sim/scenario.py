@@ -61,6 +61,17 @@ def _first_non_finite(value: Any, loc: tuple[str | int, ...] = ()
     tuple or None
         ``(location, number)``, or ``None`` when every number is finite.
     """
+    t = type(value)  # the types of parsed YAML first (exact types: the checks below are slow)
+    if t is str or t is int or t is bool or value is None:
+        return None
+    if t is float:
+        return None if math.isfinite(value) else (loc, value)
+    if t is dict or t is list:
+        for k, v in (value.items() if t is dict else enumerate(value)):
+            found = _first_non_finite(v, (*loc, k))
+            if found is not None:
+                return found
+        return None
     if isinstance(value, bool | np.bool_):
         return None
     if isinstance(value, float | np.floating | complex | np.complexfloating):
