@@ -28,7 +28,7 @@ import numpy as np
 from ..control.base import build_controller, meas_size
 from ..control.python_object import build_python_controller, python_object_name
 from ..dynamics import _kernels as DK
-from ..dynamics.family import robot_family
+from ..dynamics.family import PlantSetup, robot_family
 from ..dynamics.integrators import SOLVE_IVP, method_code, step_solve_ivp
 from ..dynamics.underactuated import noise_tones
 from ..errors import CdprError, ConfigError, SimulationError
@@ -360,6 +360,27 @@ def _shared(key: tuple[Any, ...], robot: Robot | None, make: Callable[[], Any]) 
     return value
 
 
+#: the command kinds' values (``tuple(CommandKind)`` built on every preparation cost microseconds)
+_COMMAND_KINDS = frozenset(int(k) for k in CommandKind)
+
+
+def _plant_setup(fam: Any, robot: Robot, sc: Scenario, q0: np.ndarray, nu0: np.ndarray,
+                 kind: int, dt: float) -> Any:
+    """``fam.prepare(robot, sc, q0, nu0, kind, dt)``, remembered for cable robots per robot,
+    initial state, command kind, control period and the sections it reads (``plant``,
+    ``actuator``, ``model_errors``); its arrays copied out, so that every preparation owns
+    them. Not remembered when the step check may warn (``plant.stable_step: warn``: the
+    warning is given on every preparation) or for other plant families."""
+    if fam.name != "cable" or sc.plant.stable_step == "warn":
+        return fam.prepare(robot, sc, q0, nu0, kind, dt)
+    key = ("plant", id(robot), kind, dt, q0.tobytes(), nu0.tobytes(),
+           sc.plant.model_dump_json(), sc.actuator.model_dump_json(),
+           sc.model_errors.model_dump_json())
+    s = _shared(key, robot, lambda: fam.prepare(robot, sc, q0, nu0, kind, dt))
+    return PlantSetup(s.x0.copy(), s.pc.copy(), s.rob_p.copy(), s.rob_c.copy(), s.cmd0.copy(),
+                      s.nsub, s.ws_size, s.iws_size)
+
+
 def _stop_bounds(robot: Robot, margin: float) -> np.ndarray:
     """The divergence limits (2, n): the pose bounds widened by ``margin`` times their span."""
     marg = margin * (robot.upper - robot.lower)
@@ -602,12 +623,12 @@ def prepare(scenario: Scenario | dict[str, Any], robot: Robot | None = None,
         DK.twist_acc_from_pose_into(robot.motion.code, q0, refs[0, n:2 * n].copy(),
                                     np.zeros(n), nu0, nud)
     kind = int(ctrl.kind)
-    if kind not in tuple(CommandKind):
+    if kind not in _COMMAND_KINDS:
         raise SimulationError(f"controller kind {ctrl.kind!r} is not a command kind; use "
                               "cdprkit.control.CommandKind ("
                               f"{', '.join(k.name for k in CommandKind)})")
     fam = robot_family(robot)
-    plant = fam.prepare(robot, sc, q0, nu0, kind, dt)
+    plant = _plant_setup(fam, robot, sc, q0, nu0, kind, dt)
     scv = _sensor_vector(sc.sensors, robot, dt)
     bounds = _shared(("bounds", id(robot), sc.stop.bounds_margin), robot,
                      lambda: _stop_bounds(robot, sc.stop.bounds_margin)).copy()
