@@ -240,6 +240,8 @@ def _clear_prepare_caches() -> None:
 
     loop._SHARED.clear()
     loop._ROBOTS.clear()
+    loop._LIBRARY.clear()
+    loop._columns.cache_clear()
     plants._LIMITS.clear()
     packing._PACKED.clear()
 

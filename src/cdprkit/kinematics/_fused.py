@@ -16,8 +16,10 @@ is computed in the same kernel.
 
 Batch kernels for point-exit robots are specialised at compile time per motion type (the
 motion code a literal of each compiled loop, the frame in registers, no branch per cable:
-:data:`POINT_BATCH`); robots with pulleys use one kernel with the general cable model
-(:func:`pulley_batch`). :func:`batch_kernel` picks the kernel.
+:data:`POINT_BATCH`) and vectorised over the cables (:func:`_point_row`: the constants
+transposed, the loop body free of aliases so that its arrays are ``noalias``); robots with
+pulleys use one kernel with the general cable model (:func:`pulley_batch`).
+:func:`batch_kernel` picks the kernel.
 """
 
 from __future__ import annotations
