@@ -12,8 +12,9 @@ controllers of the literature, and score runs with the error metrics the papers 
 
 from __future__ import annotations
 
-import importlib
 from typing import TYPE_CHECKING, Any
+
+from ._lazy import attach
 
 #: the top-level names and their modules, imported on first use (PEP 562): ``import cdprkit``
 #: stays cheap, so that the ``cdpr`` entry point (:mod:`cdprkit._console`) can catch a Ctrl-C
@@ -45,17 +46,15 @@ def _version() -> str:
         return "0+unknown"
 
 
+_getattr, _ = attach(__name__, _LAZY, globals())
+
+
 def __getattr__(name: str) -> Any:
     if name == "__version__":
         value: Any = _version()
         globals()[name] = value
         return value
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module 'cdprkit' has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{module}", __name__), name)
-    globals()[name] = value
-    return value
+    return _getattr(name)
 
 
 def __dir__() -> list[str]:

@@ -6,8 +6,9 @@ the linkage family.
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from .._lazy import attach
 
 #: each public name and the submodule that defines it
 _LAZY = {"LinkageRobot": "linkage", "LinkageSpec": "linkage", "is_linkage": "loading",
@@ -24,14 +25,4 @@ if TYPE_CHECKING:  # pragma: no cover
     from .spec import Motion, RobotSpec
 
 
-def __getattr__(name: str) -> Any:
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{module}", __name__), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = attach(__name__, _LAZY, globals())
