@@ -119,6 +119,11 @@ class RowSampler:
         return idx, halvings
 
 
+#: the height (% of the chart) of the legend's row above the panels, so that the legend
+#: never covers the first panel's title
+LEGEND_BAND = 6.0
+
+
 def time_panels_option(t: np.ndarray, stamp: str,
                        panels: list[tuple[str, str, np.ndarray, list[str]]]) -> dict[str, Any]:
     """ECharts option of stacked time plots sharing ``t`` (k,) (s): one chart, one grid per
@@ -127,10 +132,10 @@ def time_panels_option(t: np.ndarray, stamp: str,
     ``stamp`` (the simulated time) ends the last panel's title."""
     cols = [t]
     grids, xs, ys, titles, series = [], [], [], [], []
-    h = 100.0 / len(panels)
+    h = (100.0 - LEGEND_BAND) / len(panels)  # the legend's row on top, then the panels
     j = 1
     for i, (title, unit, Y, names) in enumerate(panels):
-        top = i * h
+        top = LEGEND_BAND + i * h
         grids.append({"left": 60, "right": 14, "top": f"{top + 6:.1f}%",
                       "height": f"{h - 14:.1f}%"})
         last = i == len(panels) - 1
@@ -151,8 +156,7 @@ def time_panels_option(t: np.ndarray, stamp: str,
         j += Y.shape[1]
     legend = list(dict.fromkeys(s["name"] for s in series))
     return {"animation": False, "title": titles, "grid": grids, "xAxis": xs, "yAxis": ys,
-            "legend": {"data": legend, "right": 0, "top": 0, "type": "scroll",
-                       "width": "55%"},
+            "legend": {"data": legend, "left": 60, "right": 0, "top": 0, "type": "scroll"},
             "dataset": {"source": rounded(np.column_stack(cols))}, "series": series}
 
 
