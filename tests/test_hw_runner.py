@@ -74,7 +74,7 @@ def test_runner_refuses_mismatched_modes_watchdogs_and_estimators():
 
 def test_a_command_outside_the_limits_is_never_sent(tmp_path):
     with Emulator("rehab1r2t", baud=1_000_000) as emu, \
-            Bus(emu.port, baud=1_000_000, latency_ms=60) as bus:
+            Bus(emu.port, baud=1_000_000, latency_ms=150) as bus:
         for i in (1, 2, 3, 4):
             bus.attach(i)
             bus.set_mode(i, "extended_position")

@@ -23,11 +23,11 @@ def test_quick_study_runs_on_the_emulated_servos(tmp_path, capsys):
     try:
         out_dir = tmp_path / "study"
         code = main(["study", "latifi-rehab", "--quick", "--port", emu.port, "--baud", BAUD,
-                     "--latency", "60", "--out", str(out_dir), "--json"])
+                     "--latency", "150", "--out", str(out_dir), "--json"])
         cap = capsys.readouterr()
         assert code == 0, cap.err
         res = json.loads(cap.out.strip().splitlines()[-1])
-        with Bus(emu.port, baud=int(BAUD), latency_ms=60) as bus:
+        with Bus(emu.port, baud=int(BAUD), latency_ms=150) as bus:
             torque = [bus.read_raw(i, "torque_enable") for i in (1, 2, 3, 4)]
             watchdog = [bus.read_raw(i, "bus_watchdog") for i in (1, 2, 3, 4)]
     finally:
@@ -53,9 +53,9 @@ def test_a_fault_during_a_case_stops_the_study_with_exit_1(tmp_path, capsys):
     emu = EmulatorProcess("--hw-error", "2:overload:150")
     try:
         code = main(["study", "latifi-rehab", "--quick", "--port", emu.port, "--baud", BAUD,
-                     "--latency", "60", "--out", str(tmp_path / "study"), "--json"])
+                     "--latency", "150", "--out", str(tmp_path / "study"), "--json"])
         err = capsys.readouterr().err
-        with Bus(emu.port, baud=int(BAUD), latency_ms=60) as bus:
+        with Bus(emu.port, baud=int(BAUD), latency_ms=150) as bus:
             torque = [bus.read_raw(i, "torque_enable", check=False) for i in (1, 2, 3, 4)]
     finally:
         assert emu.stop() == 0

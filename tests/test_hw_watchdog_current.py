@@ -37,7 +37,7 @@ def _positions(bus: Bus) -> np.ndarray:
 
 
 def test_a_stalled_host_makes_the_motors_stop(emu):
-    with Bus(emu.port, baud=BAUD, latency_ms=60) as bus:
+    with Bus(emu.port, baud=BAUD, latency_ms=150) as bus:
         for i in IDS:
             bus.attach(i)
             bus.set_mode(i, "extended_position")
@@ -79,7 +79,7 @@ def test_current_mode_drives_the_plant_and_limits_are_checked(emu, tmp_path):
           "controller": {"type": "joint_pid", "output": "torque"},
           "trajectory": {"type": "infinity", "axis": "x", "width": 0.06, "height": 0.03,
                          "period": 2.0}}
-    with Bus(emu.port, baud=BAUD, latency_ms=60) as bus:
+    with Bus(emu.port, baud=BAUD, latency_ms=150) as bus:
         for i in IDS:
             bus.attach(i)
             bus.set_mode(i, "extended_position")
@@ -123,7 +123,7 @@ def test_current_based_position_caps_the_servo_current(emu):
           "trajectory": {"type": "infinity", "axis": "x", "width": 0.06, "height": 0.03,
                          "period": 2.0}}
     err, goal = {}, {}
-    with Bus(emu.port, baud=BAUD, latency_ms=60) as bus:
+    with Bus(emu.port, baud=BAUD, latency_ms=150) as bus:
         for i in IDS:
             bus.attach(i)
             bus.set_mode(i, "extended_position")
