@@ -2,6 +2,9 @@
 
 Same model as cdprkit (seed 001's Euler model and its Jacobian, called as functions), the
 textbook equations with ``@`` and ``np.linalg.inv`` (allocating temporaries), Joseph form.
+
+The numba functions compile with ``error_model="numpy"`` (no zero test and raise per
+division; the same IEEE quotients), as a numba user who tunes a kernel writes them.
 """
 
 from __future__ import annotations
@@ -12,7 +15,7 @@ from numba import njit
 from cdprkit.dynamics.underactuated import euler_step_into, jacobian_into
 
 
-@njit
+@njit(error_model="numpy")
 def ekf_step_numpy(x, P, u, z, Te, mv, Q, R):
     """One predict + update; returns the new ``(x, P)`` (fresh arrays)."""
     n = x.shape[0]
@@ -32,7 +35,7 @@ def ekf_step_numpy(x, P, u, z, Te, mv, Q, R):
     return xn, Pn
 
 
-@njit
+@njit(error_model="numpy")
 def loop_numpy(N, x, P, u, Z, Te, mv, Q, R):
     for k in range(N):
         x, P = ekf_step_numpy(x, P, u, Z[k % Z.shape[0]], Te, mv, Q, R)

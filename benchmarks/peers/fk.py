@@ -4,6 +4,9 @@ Levenberg-Marquardt, and residual/Jacobian pairs (NumPy and numba) for
 
 Residual ``r(q) = L(q) - L_measured``; Jacobian ``dL/dq = -[u^T, ((R b) x u)^T E(alpha, beta)]``
 per cable with ``E`` the Z-Y-X Euler-rate map (``omega = E [alpha', beta', gamma']``).
+
+The numba functions compile with ``error_model="numpy"`` (no zero test and raise per
+division; the same IEEE quotients), as a numba user who tunes a kernel writes them.
 """
 
 from __future__ import annotations
@@ -14,7 +17,7 @@ import numpy as np
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def numba_residual_jac(q: np.ndarray, A: np.ndarray, B: np.ndarray, Lm: np.ndarray,
                        r: np.ndarray, J: np.ndarray) -> None:
     """``r`` (m,) and ``J`` (m, 6) at pose ``q`` (point exits, Z-Y-X Euler)."""
@@ -44,7 +47,7 @@ def numba_residual_jac(q: np.ndarray, A: np.ndarray, B: np.ndarray, Lm: np.ndarr
         J[i, 5] = -(ca * cb * mx + sa * cb * my - sb * mz)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def numba_lm(Lm: np.ndarray, q0: np.ndarray, A: np.ndarray, B: np.ndarray, max_iter: int,
              tol: float) -> tuple[np.ndarray, int, float]:
     """Levenberg-Marquardt (Marquardt's diagonal scaling), warm started at ``q0``.

@@ -8,6 +8,11 @@ per control period with the command held, recording the state and the command of
 period. Written from the equations (the NumPy peer ``bench_sim.NumpyPlanar`` states the
 same model), not from cdprkit's kernels; ``bench_sim`` checks both against ``simulate``
 before timing. Plain arrays in, no validation, no sensor model, no run metadata.
+
+The numba peers compile with ``error_model="numpy"`` (a division by zero gives inf or nan
+instead of a test and a raise per division), as cdprkit's loop kernels do: the same IEEE
+quotients without the zero test. Without it the loop peer is much slower than its own
+``prange`` batch per run: the batch's gufunc passes numpy's model on to the loop it calls.
 """
 
 from __future__ import annotations
@@ -18,7 +23,7 @@ import numpy as np
 from numba import njit, prange
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _cables(q0, q1, a, b, L, U):
     for i in range(a.shape[0]):
         c0 = a[i, 0] - (q0 + b[i, 0])
@@ -29,7 +34,7 @@ def _cables(q0, q1, a, b, L, U):
         U[i, 1] = c1 / Li
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _rhs(x, cmd, w, a, b, dj, dc, mass, mg, L, U, out):
     """``out = [v, a]`` of the winch-coupled point mass under cable tensions ``cmd``."""
     _cables(x[0], x[1], a, b, L, U)
@@ -57,7 +62,7 @@ def _rhs(x, cmd, w, a, b, dj, dc, mass, mg, L, U, out):
     out[3] = (A00 * f1 - A01 * f0) / det
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _icf(U, f0, f1, tmin, tmax, free, t):
     """Improved closed form ``t = t_m + W^+ (f - W t_m)`` (``W = U^T``, 2 x m), clamping the
     worst violating cable and re-solving with the others."""
@@ -103,7 +108,7 @@ def _icf(U, f0, f1, tmin, tmax, free, t):
         r1 -= U[worst, 1] * t[worst]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def planar_loop(x0, refs, wext, h, kp, kd, ff, a, b, dj, dc, mass, mg, tmin, tmax, rec):
     """The closed loop over ``rec.shape[0]`` control periods; row ``k`` of ``rec``
     (K, 4 + m) holds the state ``x_k`` (q, v) and the tensions commanded at ``t_k``."""
@@ -143,7 +148,7 @@ def planar_loop(x0, refs, wext, h, kp, kd, ff, a, b, dj, dc, mass, mg, tmin, tma
             x[j] = x[j] + h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, error_model="numpy")
 def planar_batch(X0, refs, wext, h, KP, KD, ff, a, b, dj, dc, mass, mg, tmin, tmax, REC):
     """:func:`planar_loop` for ``N`` variants in parallel (``prange``): initial states
     ``X0`` (N, 4), gains ``KP``, ``KD`` (N, 2), records ``REC`` (N, K, 4 + m)."""

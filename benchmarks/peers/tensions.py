@@ -5,6 +5,9 @@
 Closed form: ``t = t_m + W_F^T (W_F W_F^T)^{-1} (f - W_F t_m)`` on the free cables F, the
 worst violating cable clamped at its bound and the rest re-solved, at most ``m - n`` times;
 ``f = -w`` is the wrench the cables must produce.
+
+The numba functions compile with ``error_model="numpy"`` (no zero test and raise per
+division; the same IEEE quotients), as a numba user who tunes a kernel writes them.
 """
 
 from __future__ import annotations
@@ -36,7 +39,7 @@ def numpy_icf(W: np.ndarray, f: np.ndarray, lo: np.ndarray, hi: np.ndarray
     return t, False
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def numba_icf(W: np.ndarray, f: np.ndarray, lo: np.ndarray, hi: np.ndarray,
               t: np.ndarray) -> bool:
     """Improved closed form in numba (``np.linalg.solve`` for the n x n system)."""
@@ -85,7 +88,7 @@ def numba_icf(W: np.ndarray, f: np.ndarray, lo: np.ndarray, hi: np.ndarray,
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def numba_structure_and_weight(q: np.ndarray, A: np.ndarray, B: np.ndarray, mass: float,
                                com: np.ndarray, g: np.ndarray, W: np.ndarray,
                                f: np.ndarray) -> None:
@@ -109,7 +112,7 @@ def numba_structure_and_weight(q: np.ndarray, A: np.ndarray, B: np.ndarray, mass
     f[3:] = -np.cross(rc, F)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def numba_distribute(q: np.ndarray, A: np.ndarray, B: np.ndarray, mass: float,
                      com: np.ndarray, g: np.ndarray, lo: np.ndarray, hi: np.ndarray,
                      t: np.ndarray) -> bool:
@@ -120,7 +123,7 @@ def numba_distribute(q: np.ndarray, A: np.ndarray, B: np.ndarray, mass: float,
     return numba_icf(W, f, lo, hi, t)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def numba_icf_loop(W: np.ndarray, F: np.ndarray, lo: np.ndarray, hi: np.ndarray,
                    T: np.ndarray) -> int:
     """:func:`numba_icf` over K poses inside compiled code; returns the infeasible count."""
