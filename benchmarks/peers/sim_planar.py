@@ -108,44 +108,57 @@ def _icf(U, f0, f1, tmin, tmax, free, t):
         r1 -= U[worst, 1] * t[worst]
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _scratch(m):
+    """The loop's scratch: lengths, unit vectors, the four RK4 slopes and the stage state."""
+    return (np.empty(m), np.empty((m, 2)), np.empty(4), np.empty(4), np.empty(4), np.empty(4),
+            np.empty(4))
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _control(x, ref, kp, kd, ff, a, b, mass, mg, tmin, tmax, L, U, free, cmd):
+    """The controller of one period: PD with feed-forward, the cables, the tensions ``cmd``."""
+    acc0 = ff * ref[4] + kp[0] * (ref[0] - x[0]) + kd[0] * (ref[2] - x[2])
+    acc1 = ff * ref[5] + kp[1] * (ref[1] - x[1]) + kd[1] * (ref[3] - x[3])
+    _cables(x[0], x[1], a, b, L, U)
+    _icf(U, mass * acc0 - mg[0], mass * acc1 - mg[1], tmin, tmax, free, cmd)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _plant(x, cmd, w, h, a, b, dj, dc, mass, mg, L, U, k1, k2, k3, k4, xs, row):
+    """The plant of one period: the record ``row`` (state, command), then one RK4 step of
+    ``x`` under ``cmd`` (four right-hand sides)."""
+    m = a.shape[0]
+    for j in range(4):
+        row[j] = x[j]
+    for i in range(m):
+        row[4 + i] = cmd[i]
+    _rhs(x, cmd, w, a, b, dj, dc, mass, mg, L, U, k1)
+    for j in range(4):
+        xs[j] = x[j] + 0.5 * h * k1[j]
+    _rhs(xs, cmd, w, a, b, dj, dc, mass, mg, L, U, k2)
+    for j in range(4):
+        xs[j] = x[j] + 0.5 * h * k2[j]
+    _rhs(xs, cmd, w, a, b, dj, dc, mass, mg, L, U, k3)
+    for j in range(4):
+        xs[j] = x[j] + h * k3[j]
+    _rhs(xs, cmd, w, a, b, dj, dc, mass, mg, L, U, k4)
+    for j in range(4):
+        x[j] = x[j] + h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+
+
 @njit(cache=True, error_model="numpy")
 def planar_loop(x0, refs, wext, h, kp, kd, ff, a, b, dj, dc, mass, mg, tmin, tmax, rec):
     """The closed loop over ``rec.shape[0]`` control periods; row ``k`` of ``rec``
     (K, 4 + m) holds the state ``x_k`` (q, v) and the tensions commanded at ``t_k``."""
     m = a.shape[0]
     x = x0.copy()
-    L = np.empty(m)
-    U = np.empty((m, 2))
     cmd = np.empty(m)
     free = np.empty(m, np.bool_)
-    k1 = np.empty(4)
-    k2 = np.empty(4)
-    k3 = np.empty(4)
-    k4 = np.empty(4)
-    xs = np.empty(4)
+    L, U, k1, k2, k3, k4, xs = _scratch(m)
     for k in range(rec.shape[0]):
-        ref = refs[k]
-        acc0 = ff * ref[4] + kp[0] * (ref[0] - x[0]) + kd[0] * (ref[2] - x[2])
-        acc1 = ff * ref[5] + kp[1] * (ref[1] - x[1]) + kd[1] * (ref[3] - x[3])
-        _cables(x[0], x[1], a, b, L, U)
-        _icf(U, mass * acc0 - mg[0], mass * acc1 - mg[1], tmin, tmax, free, cmd)
-        for j in range(4):
-            rec[k, j] = x[j]
-        for i in range(m):
-            rec[k, 4 + i] = cmd[i]
-        w = wext[k]
-        _rhs(x, cmd, w, a, b, dj, dc, mass, mg, L, U, k1)
-        for j in range(4):
-            xs[j] = x[j] + 0.5 * h * k1[j]
-        _rhs(xs, cmd, w, a, b, dj, dc, mass, mg, L, U, k2)
-        for j in range(4):
-            xs[j] = x[j] + 0.5 * h * k2[j]
-        _rhs(xs, cmd, w, a, b, dj, dc, mass, mg, L, U, k3)
-        for j in range(4):
-            xs[j] = x[j] + h * k3[j]
-        _rhs(xs, cmd, w, a, b, dj, dc, mass, mg, L, U, k4)
-        for j in range(4):
-            x[j] = x[j] + h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+        _control(x, refs[k], kp, kd, ff, a, b, mass, mg, tmin, tmax, L, U, free, cmd)
+        _plant(x, cmd, wext[k], h, a, b, dj, dc, mass, mg, L, U, k1, k2, k3, k4, xs, rec[k])
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
@@ -187,3 +200,34 @@ class PlanarModel:
     def batch(self, X0, refs, wext, h, KP, KD, REC):
         planar_batch(X0, refs, wext, h, KP, KD, self.ff, *self.args(), REC)
         return REC
+
+
+# ------------------------------------------------------------------ the loop's two halves
+# Timing harnesses for ``bench_sim_stages``: :func:`planar_loop` split at the command, each half
+# run over the states ``X`` (K, 4) of a recorded run (the same inputs as cdprkit's stages).
+
+
+@njit(cache=True, error_model="numpy")
+def control_half(X, refs, kp, kd, ff, a, b, mass, mg, tmin, tmax, CMD):
+    """The controller half of :func:`planar_loop` at each recorded state ``X[k]``;
+    ``CMD`` (K, m) the commands."""
+    m = a.shape[0]
+    L = np.empty(m)
+    U = np.empty((m, 2))
+    free = np.empty(m, np.bool_)
+    for k in range(X.shape[0]):
+        _control(X[k], refs[k], kp, kd, ff, a, b, mass, mg, tmin, tmax, L, U, free, CMD[k])
+
+
+@njit(cache=True, error_model="numpy")
+def plant_half(X, CMD, wext, h, a, b, dj, dc, mass, mg, rec, XN):
+    """The plant half of :func:`planar_loop` from each recorded state under its recorded
+    command: the record row into ``rec`` (K, 4 + m), the stepped state into ``XN`` (K, 4)."""
+    L, U, k1, k2, k3, k4, xs = _scratch(a.shape[0])
+    x = np.empty(4)
+    for k in range(X.shape[0]):
+        for j in range(4):
+            x[j] = X[k, j]
+        _plant(x, CMD[k], wext[k], h, a, b, dj, dc, mass, mg, L, U, k1, k2, k3, k4, xs, rec[k])
+        for j in range(4):
+            XN[k, j] = x[j]

@@ -50,14 +50,18 @@ class Profile:
         self.v = min(v_max, math.sqrt(self.a * d))
         self.T = float(trapezoid_duration(d, self.v, self.a)) if self.v > 0 else 0.0
 
-    def at(self, now: float) -> float:
+    def at(self, now: float | np.ndarray) -> float | np.ndarray:
+        """The setpoint (rad) at ``now`` (s); an array of times gives an array (the same
+        numbers, element by element: the emulator evaluates a whole catch-up at once)."""
         from ...trajectory.profiles import trapezoid_eval
 
-        if self.T <= 0.0 or now >= self.t0 + self.T:
-            return self.goal
-        s, _, _ = trapezoid_eval(np.asarray(now - self.t0), np.asarray(self.goal - self.start),
+        t = np.asarray(now, dtype=float)
+        if self.T <= 0.0:
+            return self.goal if t.ndim == 0 else np.full(t.shape, self.goal)
+        s, _, _ = trapezoid_eval(t - self.t0, np.asarray(self.goal - self.start),
                                  np.asarray(self.v), self.a, np.asarray(self.T))
-        return self.start + float(s)
+        out = np.where(t >= self.t0 + self.T, self.goal, self.start + s)
+        return float(out) if t.ndim == 0 else out
 
     def moving(self, now: float) -> bool:
         return self.T > 0.0 and now < self.t0 + self.T
@@ -145,9 +149,12 @@ class PlantSim:
 
     def advance(self, t_end: float, setpoint: object, constant: object = None) -> None:
         """Step the plant from :attr:`t` to ``t_end`` in steps of :data:`DT`; ``setpoint``
-        is a callable ``f(t) -> (m,)`` motor angles (rad) or a fixed (m,) array (motor
-        torques in N m under :meth:`set_command_kind` ``torque``);
-        ``constant(t0, t1)`` (optional) tells that ``f`` is constant on ``[t0, t1]``."""
+        is a callable ``f(times) -> (steps, m)`` motor angles (rad) at an array of times
+        (s), or a fixed (m,) array (motor torques in N m under :meth:`set_command_kind`
+        ``torque``); ``constant(t0, t1)`` (optional) tells that ``f`` is constant on
+        ``[t0, t1]``. The setpoints of a whole catch-up are evaluated in one call: one per
+        step cost more than the step itself, and a loaded machine then fell behind real
+        time."""
         steps = int((t_end - self.t) / DT)
         if steps <= 0:
             return
@@ -158,13 +165,17 @@ class PlantSim:
         h = DT / self.nsub
         t1 = self.t + steps * DT
         if callable(setpoint) and not (constant is not None and constant(self.t, t1)):
-            for _ in range(steps):
-                self.t += DT
-                self.cmd[:] = setpoint(self.t)
+            # the step times as the step-by-step sum t += DT gives them (accumulate adds in
+            # order), then every setpoint at once
+            times = np.add.accumulate(np.concatenate(([self.t], np.full(steps, DT))))[1:]
+            targets = np.asarray(setpoint(times), dtype=float)
+            for j in range(steps):
+                self.cmd[:] = targets[j]
                 self._DK.integrate(self.x, h, self.nsub, self.method, self.cmd, self.wext,
                                    self.rob, self.pc, self.pws, self.iws, False)
+            self.t = float(times[-1])
         else:  # one setpoint over the interval: one call of the compiled integrator
-            self.cmd[:] = setpoint(t1) if callable(setpoint) else setpoint
+            self.cmd[:] = setpoint(np.array([t1]))[0] if callable(setpoint) else setpoint
             self._DK.integrate(self.x, h, self.nsub * steps, self.method, self.cmd, self.wext,
                                self.rob, self.pc, self.pws, self.iws, False)
             self.t = t1

@@ -352,10 +352,11 @@ class Emulator:
         self.plant.set_command_kind("motor_angle")
         self.plant.set_motor_limits(self._torque_limit(), self.table.no_load_speed)
 
-        def setpoints(t: float) -> np.ndarray:
-            out = np.empty(len(servos))
+        def setpoints(t: np.ndarray) -> np.ndarray:
+            """(steps, m) motor-angle setpoints at the times ``t`` (steps,)."""
+            out = np.empty((t.shape[0], len(servos)))
             for s in servos:
-                out[s.cable] = s.profile.at(t)
+                out[:, s.cable] = s.profile.at(t)
             return out
 
         def constant(t0: float, t1: float) -> bool:
