@@ -167,20 +167,28 @@ def test_a_signal_keeps_the_log_and_switches_torque_off(emulator, capsys, tmp_pa
     emu = emulator()
     cal = _calibrate(capsys, emu.port, tmp_path)
     run_dir = tmp_path / "run"
+    # a run far longer than the wait for its first part: the signal lands mid-run even when
+    # a loaded machine delays that part (two clean-clone CI runs saw exit 0 with 20 s)
     proc = subprocess.Popen([sys.executable, "-m", "cdprkit", "hw", "run",
-                             str(_scenario(tmp_path, 20.0)), "--port", emu.port, "--baud",
+                             str(_scenario(tmp_path, 120.0)), "--port", emu.port, "--baud",
                              BAUD, "--calibration", str(cal), "--rate", "40", "--out",
                              str(run_dir), "--latency", LATENCY], env=subprocess_env(),
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    t_end = time.monotonic() + 240
+    t_start = time.monotonic()
+    t_end = t_start + 240
     while not list((run_dir / "timeseries").glob("part-*.parquet")):
         assert time.monotonic() < t_end and proc.poll() is None, proc.stderr.read()
         time.sleep(0.1)
     time.sleep(0.5)
+    t_sig = time.monotonic()
     proc.send_signal(sig)
-    rc = proc.wait(timeout=30)
+    rc = proc.wait(timeout=60)  # a lost signal: the run goes on, and this times out
     err = proc.stderr.read()
-    assert rc == 130, err
+    meta_file = run_dir / "metadata.json"
+    term = json.loads(meta_file.read_text()).get("termination") if meta_file.exists() else None
+    seen = (f"exit {rc} {time.monotonic() - t_sig:.2f} s after the signal, sent "
+            f"{t_sig - t_start:.2f} s after the start; termination {term}; stderr: {err}")
+    assert rc == 130, seen
     assert "interrupted" in err
     meta = json.loads((run_dir / "metadata.json").read_text())
     assert meta["termination"]["reason"] == "interrupted"
