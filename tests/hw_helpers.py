@@ -44,6 +44,16 @@ def subprocess_env() -> dict[str, str]:
     return env
 
 
+def default_sigint() -> None:
+    """``preexec_fn`` of a child that must see SIGINT: its default disposition, so that the
+    child's Python raises KeyboardInterrupt. A shell starts a background job (``make test &``,
+    ``nohup ... &``) with SIGINT ignored, every child inherits that, and Python then installs no
+    SIGINT handler: the signal would be lost whatever the command does."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 class EmulatorProcess:
     """`cdpr hw emulate rehab1r2t --json` in its own process (no GIL contention with the
     client); ``port`` is its pty."""

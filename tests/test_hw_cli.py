@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from cdprkit.cli import main
-from hw_helpers import BAUD, EmulatorProcess, deadline, subprocess_env  # noqa: F401
+from hw_helpers import BAUD, EmulatorProcess, deadline, default_sigint, subprocess_env  # noqa: F401
 
 SCENARIO = """\
 schema_version: 1
@@ -167,13 +167,12 @@ def test_a_signal_keeps_the_log_and_switches_torque_off(emulator, capsys, tmp_pa
     emu = emulator()
     cal = _calibrate(capsys, emu.port, tmp_path)
     run_dir = tmp_path / "run"
-    # a run far longer than the wait for its first part: the signal lands mid-run even when
-    # a loaded machine delays that part (two clean-clone CI runs saw exit 0 with 20 s)
     proc = subprocess.Popen([sys.executable, "-m", "cdprkit", "hw", "run",
-                             str(_scenario(tmp_path, 120.0)), "--port", emu.port, "--baud",
+                             str(_scenario(tmp_path, 20.0)), "--port", emu.port, "--baud",
                              BAUD, "--calibration", str(cal), "--rate", "40", "--out",
                              str(run_dir), "--latency", LATENCY], env=subprocess_env(),
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=default_sigint)  # even when the suite runs in the background
     t_start = time.monotonic()
     t_end = t_start + 240
     while not list((run_dir / "timeseries").glob("part-*.parquet")):
@@ -182,7 +181,7 @@ def test_a_signal_keeps_the_log_and_switches_torque_off(emulator, capsys, tmp_pa
     time.sleep(0.5)
     t_sig = time.monotonic()
     proc.send_signal(sig)
-    rc = proc.wait(timeout=60)  # a lost signal: the run goes on, and this times out
+    rc = proc.wait(timeout=30)  # a lost signal: the run goes on, and this times out
     err = proc.stderr.read()
     meta_file = run_dir / "metadata.json"
     term = json.loads(meta_file.read_text()).get("termination") if meta_file.exists() else None
