@@ -4,7 +4,8 @@ Peers: a straightforward NumPy implementation of the same equations (what one wr
 cdprkit: per-pose vector algebra, ``numpy.linalg.solve``) and, for the dynamics step,
 MuJoCo's ``mj_step`` (RK4) on the MJCF twin of ``tests/linkage_mujoco.py`` (carriages, link
 bodies on universal joints, platform, ``connect`` equalities closing the chains). cdprkit's
-kernels run inside a compiled loop over ``k`` poses / steps (``items``), as in the simulator;
+kernels run inside a compiled loop over ``k`` poses / steps (``items``; the steps in the library's
+open-loop kernel ``simulate_open_loop``, which records each state), as in the simulator;
 single thread everywhere (MuJoCo steps one model serially). The closed-loop cases time the
 simulator's compiled loop (plant family ``p2us3``) per control period, recording included.
 """
@@ -23,20 +24,13 @@ from cdprkit.kinematics import _linkage as KK
 from cdprkit.model import load_robot
 
 
-@njit(cache=False)  # the loops inline the kernels: a disk cache would not see their edits
+@njit(cache=False)  # the loop inlines the kernel: a disk cache would not see its edits
 def _ik_loop(P, rob, q, W, bd, J):
     s = 0.0
     for k in range(P.shape[0]):
         KK.ik_jacobian_into(P[k], rob, q, W, bd, J)
         s += J[0, 0]
     return s
-
-
-@njit(cache=False)  # the loops inline the kernels: a disk cache would not see their edits
-def _rk4_loop(x, h, n, cmd, wext, rob, ws):
-    for _ in range(n):
-        DK.rk4_step_into(x, h, cmd, wext, rob, ws)
-    return x[2]
 
 
 # ------------------------------------------------------------------ NumPy peer
@@ -117,8 +111,15 @@ def cases(quick: bool) -> list[Case]:
         for _ in range(n):
             x = numpy_rk4(r, x, h, tau)
 
-    out.append(Case("linkage.rk4_step", lambda: _rk4_loop(x0.copy(), h, n, tau, wext, rob, ws),
-                    peer="numpy", peer_fn=numpy_steps, items=n,
+    # the library's open-loop kernel (cached; what dynamics.linkage.simulate calls): n RK4
+    # steps under a held force, each state recorded
+    taus = np.ascontiguousarray(np.tile(tau, (n, 1)))
+    states = np.empty((n + 1, 6))
+
+    def open_loop():
+        return DK.simulate_open_loop(x0.copy(), h, n, taus, wext, rob, ws, states)
+
+    out.append(Case("linkage.rk4_step", open_loop, peer="numpy", peer_fn=numpy_steps, items=n,
                     target="one plant step of the <= 2 us closed-loop period"))
     from cdprkit.sim import prepare, run_prepared
 
@@ -150,6 +151,6 @@ def cases(quick: bool) -> list[Case]:
             mujoco.mj_step(model, data)
 
     out.append(Case("linkage.rk4_step_vs_mujoco",
-                    lambda: _rk4_loop(x0.copy(), h, n, tau, wext, rob, ws), peer="mujoco",
+                    open_loop, peer="mujoco",
                     peer_fn=mj, items=n, target="mj_step (RK4) on the MJCF twin"))
     return out

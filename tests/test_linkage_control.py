@@ -44,6 +44,7 @@ def run(ctrl, plant, T=2.0, dt=1e-3, wext=None, x0=None):
     out = np.zeros(3 + ctrl.n_aux)
     n = round(T / dt)
     err, aux, forces = np.empty(n), np.empty((n, ctrl.n_aux)), np.empty((n, 3))
+    step_out = np.empty((2, 6))
     for k in range(n):
         t = k * dt
         ref = ref_at(t)
@@ -53,7 +54,9 @@ def run(ctrl, plant, T=2.0, dt=1e-3, wext=None, x0=None):
         err[k] = np.linalg.norm(x[:3] - ref[:3])
         aux[k] = out[3:]
         forces[k] = cmd
-        assert DK.rk4_step(x, dt, cmd, w, plant.rob, ws_p) == 0
+        # one RK4 step of the library's open-loop kernel (x advanced in place)
+        assert DK.simulate_open_loop(x, dt, 1, cmd[None, :], w, plant.rob, ws_p,
+                                     step_out)[1] == 0
     return err, aux, forces
 
 

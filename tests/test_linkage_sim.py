@@ -56,7 +56,9 @@ def test_loop_equals_the_kernels_coupled_by_hand(ctrl):
         np.testing.assert_allclose(out[:3], [run[f"cmd_{n}"][k] for n in R.actuator_names],
                                    atol=1e-9)
         cmd = out[:3].copy()
-        DK.rk4_step(x, 1e-3, cmd, np.zeros(3), R.rob, ws)
+        # one RK4 step of the library's open-loop kernel (x advanced in place)
+        assert DK.simulate_open_loop(x, 1e-3, 1, cmd[None, :], np.zeros(3), R.rob, ws,
+                                     np.empty((2, 6)))[1] == 0
 
 
 def test_parameter_change_during_the_run():

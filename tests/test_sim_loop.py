@@ -153,15 +153,24 @@ def test_cli_simulate_and_dynamics(tmp_path):
 
 def test_one_cached_loop_serves_every_controller():
     """The compiled loop takes the step as a function pointer: one signature for all
-    controller types (cached on disk, no per-controller compile), same numbers as the loop
-    specialised on the step."""
+    controller types (cached on disk, no per-controller compile)."""
     from cdprkit.sim import _loop as L
-    from cdprkit.sim import prepare, run_prepared
 
     a = simulate(BASE)
     b = simulate(_sc(controller={"type": "feedforward"}))
     assert a.termination["completed"] and b.termination["completed"]
     assert len(L.run_steps.signatures) == 1 and L.run_steps.stats.cache_hits is not None
+    assert not np.array_equal(a["cmd_c1"], b["cmd_c1"])  # two controllers, one loop
+
+
+@pytest.mark.slow  # the specialised loop cannot be cached: a 2-3 minute compile per process
+def test_the_loop_specialised_on_the_step_gives_the_same_numbers():
+    """The loop specialised on the step (for steps that do not compile to the pointer
+    signature) gives the numbers of the function-pointer loop."""
+    from cdprkit.sim import _loop as L
+    from cdprkit.sim import prepare, run_prepared
+
+    a = simulate(BASE)
     p = prepare(BASE)
     loops = L.family_loops()
     orig = loops.run_steps

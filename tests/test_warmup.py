@@ -23,6 +23,7 @@ def test_the_groups_hold_every_task_once_and_the_batch_beside_its_loop() -> None
     assert len(runs) == len(W._CABLE_RUNS) + len(W._LINKAGE_RUNS)
     assert all(sc in runs for sc in (*W._CABLE_RUNS, *W._LINKAGE_RUNS))
     assert sorted(n for kind, n in tasks if kind == "kinematics") == sorted(W._KINEMATICS)
+    assert ("open_loop", "p2us3") in tasks  # dynamics.linkage.simulate's kernel
     # the batch kernel calls the cable robots' single-run loop: same process
     cable = next(g for g in groups if ("simulate", W._CABLE_RUNS[0]) in g)
     assert ("batch", W._CABLE_RUNS[1]) in cable

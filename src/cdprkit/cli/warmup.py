@@ -3,12 +3,12 @@ install), so that the first ``cdpr simulate`` of a fresh set-up loads them inste
 
 The work comes in two groups that share no large kernel: the cable robots' single-run loop
 with its plant paths, controllers and the parallel batch kernel, and the rest (the linkage
-family's own loop, IK, FK and tensions). With ``--jobs 2`` (the default on a machine with
-two or more cores) each group compiles in its own process. numba updates a function's cache
-index by reading it, adding its entry and writing it back, so two processes that save
-overloads of the same function at once can lose an entry; a last pass in this process
-therefore runs every task again, which loads what the workers saved and compiles whatever
-an entry lost.
+family's own loop and its open-loop simulation, IK, FK and tensions). With ``--jobs 2`` (the
+default on a machine with two or more cores) each group compiles in its own process. numba
+updates a function's cache index by reading it, adding its entry and writing it back, so two
+processes that save overloads of the same function at once can lose an entry; a last pass in
+this process therefore runs every task again, which loads what the workers saved and
+compiles whatever an entry lost.
 """
 
 from __future__ import annotations
@@ -54,11 +54,13 @@ def _groups(batch: bool) -> list[list[tuple[str, Any]]]:
     if batch:
         cable.append(("batch", _CABLE_RUNS[1]))
     rest = [("simulate", sc) for sc in _LINKAGE_RUNS]
+    rest.append(("open_loop", _LINKAGE_RUNS[0]["robot"]))  # dynamics.linkage.simulate
     return [cable, rest + [("kinematics", name) for name in _KINEMATICS]]
 
 
 def _run_task(kind: str, arg: Any) -> str:
-    """Run one task (short runs, a 2-variant batch, IK/FK/tensions); returns its name."""
+    """Run one task (short runs, a 2-variant batch, the linkage robot's open-loop
+    simulation, IK/FK/tensions); returns its name."""
     if kind == "simulate":
         from ..sim import simulate
 
@@ -71,6 +73,14 @@ def _run_task(kind: str, arg: Any) -> str:
         return "simulate_batch"
     import numpy as np
 
+    if kind == "open_loop":
+        from ..dynamics.linkage import initial_state
+        from ..dynamics.linkage import simulate as open_loop
+        from ..model import load_robot
+
+        robot = load_robot(arg)
+        open_loop(robot, initial_state(robot, robot.home_pose), np.zeros((2, 3)), 1e-3)
+        return f"open-loop {arg}"
     from .. import fk, ik
     from ..model import load_robot
     from ..statics import distribute
