@@ -163,7 +163,7 @@ def test_one_cached_loop_serves_every_controller():
     assert not np.array_equal(a["cmd_c1"], b["cmd_c1"])  # two controllers, one loop
 
 
-@pytest.mark.slow  # the specialised loop cannot be cached: a 2-3 minute compile per process
+@pytest.mark.slow  # the specialised loop cannot be cached: minutes of compile per process
 def test_the_loop_specialised_on_the_step_gives_the_same_numbers():
     """The loop specialised on the step (for steps that do not compile to the pointer
     signature) gives the numbers of the function-pointer loop."""

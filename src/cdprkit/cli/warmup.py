@@ -73,19 +73,18 @@ def _run_task(kind: str, arg: Any) -> str:
         return "simulate_batch"
     import numpy as np
 
+    from ..model import load_robot
+
+    robot = load_robot(arg)
     if kind == "open_loop":
         from ..dynamics.linkage import initial_state
         from ..dynamics.linkage import simulate as open_loop
-        from ..model import load_robot
 
-        robot = load_robot(arg)
         open_loop(robot, initial_state(robot, robot.home_pose), np.zeros((2, 3)), 1e-3)
         return f"open-loop {arg}"
     from .. import fk, ik
-    from ..model import load_robot
     from ..statics import distribute
 
-    robot = load_robot(arg)
     res = ik(robot, robot.home_pose)
     fk(robot, res.lengths, guess=robot.home_pose)
     distribute(robot, robot.home_pose)

@@ -6,7 +6,8 @@ actuator forces (N, along ``+u_i``, clipped to the force limits); ``wext`` (3,) 
 force on the platform (N, world frame). Kernels:
 
 * :func:`rhs_into` ``(x, cmd, wext, rob, ws, xdot) -> status``
-* :func:`rk4_step` ``(x, h, cmd, wext, rob, ws) -> status`` (in place)
+* :func:`rk4_step_into` ``(x, h, cmd, wext, rob, ws) -> status`` (in place; inlined
+  into the loops, :func:`simulate_open_loop` runs it out of line)
 * :func:`measure_into` ``(x, cmd, rob, ws, meas) -> status``
 
 ``ws`` is scratch of :data:`WS_SIZE` floats (nothing is allocated). Status codes are those of
@@ -278,13 +279,6 @@ def rk4_step_into(x: np.ndarray, h: float, cmd: np.ndarray, wext: np.ndarray, ro
     for j in range(6):
         x[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
     return st
-
-
-@njit(cache=True, error_model="numpy")
-def rk4_step(x: np.ndarray, h: float, cmd: np.ndarray, wext: np.ndarray, rob: np.ndarray,
-             ws: np.ndarray) -> int:
-    """Out-of-line :func:`rk4_step_into`."""
-    return rk4_step_into(x, h, cmd, wext, rob, ws)
 
 
 @njit(cache=True, error_model="numpy")
