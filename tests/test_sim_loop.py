@@ -266,6 +266,29 @@ def test_ctrl_c_reraises_by_default_and_returns_on_request():
     assert term["time"] == pytest.approx(run.t[-1]) and run.t[-1] == pytest.approx(0.118)
 
 
+def test_chunks_write_one_record_in_place():
+    """Every chunk writes its rows into the run's one record: a run in chunks of 7 periods
+    gives the one-chunk run bit for bit, ``on_chunk`` sees the rows where they end up, and
+    the run's data is that record itself (no copy at the end)."""
+    whole = simulate(BASE)
+    seen = []
+    run = simulate(BASE, chunk_steps=7, on_chunk=lambda rows, k0: seen.append((k0, rows)))
+    np.testing.assert_array_equal(run.data, whole.data)
+    assert [k0 for k0, _ in seen] == list(range(0, len(whole), 7))
+    for k0, rows in seen:
+        assert np.shares_memory(rows, run.data)
+        np.testing.assert_array_equal(rows, whole.data[k0:k0 + len(rows)])
+
+
+def test_an_early_stop_keeps_only_its_rows():
+    """A run stopped early returns its rows in an array of their own (not a view of the
+    whole run's record)."""
+    run = simulate(BASE, controller=_py_twin(stop_at=120), chunk_steps=50,
+                   on_interrupt="return")
+    assert run.data.shape[0] == 119 and run.data.base is None
+    np.testing.assert_array_equal(run.data, simulate(BASE).data[:119])
+
+
 def test_batch_termination_counts_periods_not_rows():
     runs = simulate_batch([BASE, BASE], record_every=7)
     for r in runs:

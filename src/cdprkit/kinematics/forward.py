@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from .._entry import FastCall
 from ..errors import InputError, KinematicsError
 from ..model.robot import Robot
 from ..model.spec import Motion
@@ -63,6 +64,10 @@ class FKResult:
 
 _new = object.__new__
 _F64 = np.dtype(np.float64)
+#: the fused one-pose kernel, past its dispatcher once compiled (:func:`_fk_fast` checks
+#: every argument's type: float64 C-contiguous lengths and guess of the robot's shapes, the
+#: robot's own constants, a fresh output; ``max_iter`` int, ``tol`` float)
+_FK_ONE = FastCall(F.fk_one)
 
 
 def _fk_fast(robot: Robot, L: np.ndarray, guess: object, max_iter: int,
@@ -75,12 +80,14 @@ def _fk_fast(robot: Robot, L: np.ndarray, guess: object, max_iter: int,
         return None
     if guess is None:
         g = c.home
-    elif type(guess) is np.ndarray and guess.dtype is _F64 and guess.shape == c.shape:
+    elif (type(guess) is np.ndarray and guess.dtype is _F64 and guess.shape == c.shape
+          and guess.flags.c_contiguous):
         g = guess
     else:
         return None
     q = np.empty(c.n)
-    st, it, r, _stat, inside = F.fk_one(c.code, L, g, c.C, c.lower, c.upper, max_iter, tol, q)
+    st, it, r, _stat, inside = _FK_ONE.fn(c.code, L, g, c.C, c.lower, c.upper, max_iter, tol,
+                                          q)
     if st != F.OK:
         return None
     res = _new(FKResult)

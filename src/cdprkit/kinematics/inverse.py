@@ -22,6 +22,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .._entry import FastCall
 from ..errors import KinematicsError
 from ..model.robot import Robot
 from . import _fused as F
@@ -56,6 +57,10 @@ class IKResult(NamedTuple):
 
 _tuple_new = tuple.__new__
 _empty = np.empty
+#: the one-pose kernel, called past its dispatcher once compiled (every argument's type is
+#: checked by :func:`ik`'s fast path: a float64 C-contiguous pose of the robot's shape, the
+#: robot's own constants, fresh outputs)
+_IK_ONE = FastCall(F.ik_one)
 
 
 def _ik_result(L: np.ndarray, U: np.ndarray, W: np.ndarray, MA: np.ndarray) -> IKResult:
@@ -207,7 +212,7 @@ def ik(robot: Robot, poses: object, *, check_bounds: bool = True) -> IKResult:
             U = _empty(c.u_shape)
             W = _empty(c.w_shape)
             MA = _empty(c.m)
-            if F.ik_one(c.code, c.point, q, c.K, check_bounds, L, U, W, MA) == 0:  # OK
+            if _IK_ONE.fn(c.code, c.point, q, c.K, check_bounds, L, U, W, MA) == 0:  # OK
                 return _tuple_new(IKResult, (L, U, W, MA))
         else:
             res = _ik_batch_fast(c, q, check_bounds)

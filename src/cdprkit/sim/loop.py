@@ -1013,7 +1013,10 @@ def run_prepared(p: Prepared, *, compiled: bool | None = None, chunk_steps: int 
     sel = p.record_map
     rsc = np.zeros((1, len(p.all_columns) if sel.shape[0] else 1))  # a full record row
     flag = np.zeros(1)  # the compiled loop's cancel flag (a single run checks between chunks)
-    parts: list[np.ndarray] = []
+    # one record for the whole run, each chunk writing its rows in place: no concatenation
+    # at the end, which copied the whole record (twice the memory traffic and peak size)
+    data = np.empty((p.K, ncol))
+    filled = 0  # rows written
     k0 = 0
     interrupted = False
     code = L.OK
@@ -1022,7 +1025,7 @@ def run_prepared(p: Prepared, *, compiled: bool | None = None, chunk_steps: int 
             interrupted = True
             break
         k1 = min(p.K, k0 + chunk_steps)
-        rec = np.empty((k1 - k0, ncol))  # rows past status[rows] are never kept
+        rec = data[k0:k1]  # rows past status[rows] are never kept
         status[ST_ROWS] = 0
         try:
             if use_c:
@@ -1040,10 +1043,9 @@ def run_prepared(p: Prepared, *, compiled: bool | None = None, chunk_steps: int 
             code = L.INTERRUPTED
         rows = rec[:int(status[ST_ROWS])]
         try:  # Ctrl-C while the caller stores the rows: the run ends without them
-            if rows.shape[0]:
-                if on_chunk is not None:
-                    on_chunk(rows, k0)
-                parts.append(rows)
+            filled = k0 + rows.shape[0]
+            if rows.shape[0] and on_chunk is not None:
+                on_chunk(rows, k0)
             if progress is not None:
                 progress(k0 + rows.shape[0], p.K)
         except KeyboardInterrupt:
@@ -1052,7 +1054,8 @@ def run_prepared(p: Prepared, *, compiled: bool | None = None, chunk_steps: int 
         k0 = k1
     if interrupted and on_interrupt == "raise" and (cancel is None or not cancel.is_set()):
         raise KeyboardInterrupt
-    data = np.concatenate(parts) if parts else np.zeros((0, ncol))
+    if filled < p.K:  # stopped early: keep the rows, not the whole buffer
+        data = data[:filled].copy()
     message = _estimator_stop(p, status, est_state)
     return Run(p.columns, data, _metadata(p, status, data.shape[0], interrupted, message))
 

@@ -38,6 +38,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from .._entry import FastCall
 from ..errors import InputError, UnknownNameError
 from ..kinematics import structure_matrix
 from ..kinematics._kernels import pose_to_frame
@@ -408,6 +409,10 @@ _CLOSED_FORMS = {"improved-closed-form": True, "closed-form": False}
 _F64 = np.dtype(np.float64)
 _tuple_new = tuple.__new__
 _empty = np.empty
+#: the fused one-pose kernel of :func:`distribute`, past its dispatcher once compiled (its
+#: fast path checks every argument's type: a float64 C-contiguous pose of the robot's shape,
+#: the robot's own constants, fresh outputs)
+_DISTRIBUTE_CF = FastCall(SF.distribute_cf)
 
 
 def _result(t: np.ndarray, code: int, method: str, residual: float, wnorm: float,
@@ -518,8 +523,8 @@ def _distribute_fast(robot: Robot, pose: np.ndarray, method: str, gravity: bool,
     s = _statics_constants(robot)
     t = _empty(c.m)
     w = _empty(c.n)
-    st, code, residual, wnorm = SF.distribute_cf(c.code, pose, c.K, bool(check_bounds), s.S,
-                                                 bool(gravity), _CLOSED_FORMS[method], t, w)
+    st, code, residual, wnorm = _DISTRIBUTE_CF.fn(c.code, pose, c.K, bool(check_bounds), s.S,
+                                                  bool(gravity), _CLOSED_FORMS[method], t, w)
     if st != 0:  # SF.OK
         return None
     if code == 0 and residual <= RESIDUAL_TOL * (1.0 + wnorm):
