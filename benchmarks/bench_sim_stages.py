@@ -29,6 +29,7 @@ from numba import njit
 
 from _harness import Case
 from bench_sim import CIRCLE, PlanarModel
+from cdprkit._views import borrow
 from cdprkit.control.base import meas_size
 from cdprkit.sim import prepare, run_prepared
 from cdprkit.sim._loop import true_signals
@@ -48,7 +49,11 @@ def _replay_step(t, dt, meas, ref, params, state, rob, ws, out):
 
 @njit(error_model="numpy")  # not cached: the controller step is an argument
 def _control_half(step, MEAS, dt, refs, params, cstate, rob_c, cws, OUT):
-    """The controller's step at each measurement ``MEAS[k]``; commands into ``OUT[k]``."""
+    """The controller's step at each measurement ``MEAS[k]``; commands into ``OUT[k]``. The
+    arrays are borrowed, as the loop borrows them (no reference counting of the row views
+    passed to the step)."""
+    MEAS, refs, params, cstate = borrow(MEAS), borrow(refs), borrow(params), borrow(cstate)
+    rob_c, cws, OUT = borrow(rob_c), borrow(cws), borrow(OUT)
     for k in range(MEAS.shape[0]):
         step(k * dt, dt, MEAS[k], refs[k], params, cstate, rob_c, cws, OUT[k])
 

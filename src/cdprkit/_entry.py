@@ -1,4 +1,4 @@
-"""``first_then_entry``: call a numba kernel without the dispatcher once it is compiled.
+"""``FastCall``: call a numba kernel without the dispatcher once it is compiled.
 
 A call through a numba dispatcher types every argument (``typeof``) to pick a compiled
 signature, a sizeable part of a one-pose call of nine arguments such as ``ck.ik``'s kernel
