@@ -6,6 +6,7 @@ import json
 
 from cdprkit.cli import main
 from cdprkit.cli import warmup as W
+from cdprkit.sim._loop import family_loops
 
 
 def test_warmup_runs_every_kernel_family(capsys) -> None:
@@ -14,6 +15,9 @@ def test_warmup_runs_every_kernel_family(capsys) -> None:
     done = out["compiled"]
     assert any("elastic" in d for d in done) and any("joint_pid" in d for d in done)
     assert "simulate_batch" not in done and out["elapsed_s"] > 0 and out["jobs"] == 1
+    assert any("Python loop" in d for d in done)
+    loops = family_loops()  # the Python loop's kernels are compiled (or loaded) now
+    assert loops.pre_step.signatures and loops.post_step.signatures
 
 
 def test_the_groups_hold_every_task_once_and_the_batch_beside_its_loop() -> None:
@@ -24,6 +28,7 @@ def test_the_groups_hold_every_task_once_and_the_batch_beside_its_loop() -> None
     assert all(sc in runs for sc in (*W._CABLE_RUNS, *W._LINKAGE_RUNS))
     assert sorted(n for kind, n in tasks if kind == "kinematics") == sorted(W._KINEMATICS)
     assert ("open_loop", "p2us3") in tasks  # dynamics.linkage.simulate's kernel
+    assert ("python_loop", W._CABLE_RUNS[0]) in tasks  # a controller written in Python
     # the batch kernel calls the cable robots' single-run loop: same process
     cable = next(g for g in groups if ("simulate", W._CABLE_RUNS[0]) in g)
     assert ("batch", W._CABLE_RUNS[1]) in cable

@@ -3,7 +3,8 @@ install), so that the first ``cdpr simulate`` of a fresh set-up loads them inste
 
 The work comes in two groups that share no large kernel: the cable robots' single-run loop
 with its plant paths, controllers and the parallel batch kernel, and the rest (the linkage
-family's own loop and its open-loop simulation, IK, FK and tensions). With ``--jobs 2`` (the
+family's own loop and its open-loop simulation, the cable robots' Python loop for controllers
+written in Python, IK, FK and tensions). With ``--jobs 2`` (the
 default on a machine with two or more cores) each group compiles in its own process. numba
 updates a function's cache index by reading it, adding its entry and writing it back, so two
 processes that save overloads of the same function at once can lose an entry; a last pass in
@@ -55,17 +56,26 @@ def _groups(batch: bool) -> list[list[tuple[str, Any]]]:
         cable.append(("batch", _CABLE_RUNS[1]))
     rest = [("simulate", sc) for sc in _LINKAGE_RUNS]
     rest.append(("open_loop", _LINKAGE_RUNS[0]["robot"]))  # dynamics.linkage.simulate
+    # the Python loop of the cable robots (a controller written in Python, compiled=False):
+    # its pre_step / post_step compile apart from the compiled loop (minutes on a fresh
+    # cache); it shares no large kernel with the cable group's loop, so it joins this group
+    rest.append(("python_loop", _CABLE_RUNS[0]))
     return [cable, rest + [("kinematics", name) for name in _KINEMATICS]]
 
 
 def _run_task(kind: str, arg: Any) -> str:
-    """Run one task (short runs, a 2-variant batch, the linkage robot's open-loop
-    simulation, IK/FK/tensions); returns its name."""
+    """Run one task (short runs, a short run on the Python loop, a 2-variant batch, the
+    linkage robot's open-loop simulation, IK/FK/tensions); returns its name."""
     if kind == "simulate":
         from ..sim import simulate
 
         simulate({"duration": 0.01, "control_rate": 500.0, **arg})
         return f"simulate {arg['robot']} {arg['plant']['model']} {arg['controller']['type']}"
+    if kind == "python_loop":
+        from ..sim import simulate
+
+        simulate({"duration": 0.01, "control_rate": 500.0, **arg}, compiled=False)
+        return f"simulate {arg['robot']} {arg['plant']['model']} (the Python loop)"
     if kind == "batch":
         from ..sim import simulate_batch
 
