@@ -12,7 +12,6 @@ from cdprkit.kinematics import inverse as INV
 from cdprkit.model import load_robot
 
 
-@njit
 def _scaled_sum(a, x, out):
     s = 0.0
     for i in range(x.shape[0]):
@@ -21,23 +20,27 @@ def _scaled_sum(a, x, out):
     return s
 
 
+_one_signature = njit(_scaled_sum)  # one dispatcher per test: xdist may run them in any order
+_two_signatures = njit(_scaled_sum)
+
+
 def test_fast_call_switches_to_the_entry_after_the_first_call() -> None:
-    call = FastCall(_scaled_sum)
+    call = FastCall(_one_signature)
     x = np.arange(5.0)
     out = np.empty(5)
     assert call.fn == call._first  # nothing compiled yet: the dispatcher
     assert call.fn(2.0, x, out) == 20.0
-    assert call.fn is entry(_scaled_sum) and call.fn is not call._first
+    assert call.fn is entry(_one_signature) and call.fn is not call._first
     out2 = np.empty(5)
-    assert call.fn(3.0, x, out2) == _scaled_sum(3.0, x, np.empty(5)) == 30.0
+    assert call.fn(3.0, x, out2) == _one_signature(3.0, x, np.empty(5)) == 30.0
     np.testing.assert_array_equal(out2, 3.0 * x)
 
 
 def test_fast_call_keeps_the_dispatcher_with_two_signatures() -> None:
-    _scaled_sum(1.0, np.arange(3.0), np.empty(3))
-    _scaled_sum(1.0, np.arange(3, dtype=np.float32), np.empty(3))  # a second signature
-    assert entry(_scaled_sum) is None
-    call = FastCall(_scaled_sum)
+    _two_signatures(1.0, np.arange(3.0), np.empty(3))
+    _two_signatures(1.0, np.arange(3, dtype=np.float32), np.empty(3))  # a second signature
+    assert entry(_two_signatures) is None
+    call = FastCall(_two_signatures)
     assert call.fn(2.0, np.arange(4, dtype=np.float32), np.empty(4)) == 12.0
     assert call.fn == call._first  # still typed by the dispatcher
 

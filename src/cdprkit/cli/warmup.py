@@ -4,12 +4,12 @@ install), so that the first ``cdpr simulate`` of a fresh set-up loads them inste
 The work comes in two groups that share no large kernel: the cable robots' single-run loop
 with its plant paths, controllers and the parallel batch kernel, and the rest (the linkage
 family's own loop and its open-loop simulation, the cable robots' Python loop for controllers
-written in Python, IK, FK and tensions). With ``--jobs 2`` (the
-default on a machine with two or more cores) each group compiles in its own process. numba
-updates a function's cache index by reading it, adding its entry and writing it back, so two
-processes that save overloads of the same function at once can lose an entry; a last pass in
-this process therefore runs every task again, which loads what the workers saved and
-compiles whatever an entry lost.
+written in Python, IK, FK and tensions). With ``--jobs 2`` (the default on a machine with two
+or more cores) each group compiles in its own process. numba updates a function's cache
+index by reading it, adding its entry and writing it back, so two processes that save
+overloads of the same function at once can lose an entry; a last pass in this process
+therefore runs every task again, which loads what the workers saved and compiles whatever an
+entry lost.
 """
 
 from __future__ import annotations
