@@ -289,6 +289,19 @@ def test_an_early_stop_keeps_only_its_rows():
     np.testing.assert_array_equal(run.data, simulate(BASE).data[:119])
 
 
+def test_a_chunk_whose_on_chunk_is_interrupted_is_dropped():
+    """Ctrl-C inside ``on_chunk`` (a run directory writing its part): the run keeps the
+    chunks ``on_chunk`` finished, not the one it was handed when interrupted."""
+
+    def on_chunk(rows, k0):
+        if k0 == 100:
+            raise KeyboardInterrupt
+
+    run = simulate(BASE, chunk_steps=50, on_chunk=on_chunk, on_interrupt="return")
+    assert run.termination["reason"] == "interrupted" and len(run) == 100
+    np.testing.assert_array_equal(run.data, simulate(BASE).data[:100])
+
+
 def test_batch_termination_counts_periods_not_rows():
     runs = simulate_batch([BASE, BASE], record_every=7)
     for r in runs:

@@ -1043,9 +1043,9 @@ def run_prepared(p: Prepared, *, compiled: bool | None = None, chunk_steps: int 
             code = L.INTERRUPTED
         rows = rec[:int(status[ST_ROWS])]
         try:  # Ctrl-C while the caller stores the rows: the run ends without them
-            filled = k0 + rows.shape[0]
             if rows.shape[0] and on_chunk is not None:
                 on_chunk(rows, k0)
+            filled = k0 + rows.shape[0]  # kept once on_chunk has them
             if progress is not None:
                 progress(k0 + rows.shape[0], p.K)
         except KeyboardInterrupt:
