@@ -4,10 +4,13 @@ has compiled, and fall back to the dispatcher when it has more than one signatur
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from numba import njit
 
 from cdprkit._entry import FastCall, entry
+from cdprkit.errors import PoseError
 from cdprkit.kinematics import fk, ik
+from cdprkit.kinematics import forward as FW
 from cdprkit.kinematics import inverse as INV
 from cdprkit.model import load_robot
 
@@ -56,6 +59,16 @@ def test_ik_one_pose_through_the_entry_equals_the_general_path() -> None:
         a, b = ik(r, pose), INV._ik_general(r, q, True)
         for f in ("lengths", "unit_vectors", "structure_matrix", "motor_angles"):
             np.testing.assert_array_equal(getattr(a, f), getattr(b, f))
+    out = q.copy()
+    out[0] = r.upper[0] + 0.5
+    for flag in (None, 0, 1, np.bool_(True)):  # converted: the one bool signature
+        if flag:
+            with pytest.raises(PoseError):
+                ik(r, out, check_bounds=flag)
+        else:
+            np.testing.assert_array_equal(ik(r, out, check_bounds=flag).lengths,
+                                          INV._ik_general(r, out, False).lengths)
+    assert INV._IK_ONE.fn is entry(INV.F.ik_one)
 
 
 def test_fk_strided_guess_takes_the_general_path() -> None:
@@ -64,6 +77,8 @@ def test_fk_strided_guess_takes_the_general_path() -> None:
     r = load_robot("ipanema1")
     q = np.array(r.home_pose, float) + 0.02
     L = ik(r, q).lengths
+    fk(r, L, np.array(r.home_pose, float))  # a contiguous guess: the entry from now on
+    assert FW._FK_ONE.fn is entry(FW.F.fk_one)
     wide = np.repeat(np.array(r.home_pose, float), 2)
     strided = wide[::2]
     assert not strided.flags.c_contiguous

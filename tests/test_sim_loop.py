@@ -280,13 +280,13 @@ def test_chunks_write_one_record_in_place():
         np.testing.assert_array_equal(rows, whole.data[k0:k0 + len(rows)])
 
 
-def test_an_early_stop_keeps_only_its_rows():
-    """A run stopped early returns its rows in an array of their own (not a view of the
-    whole run's record)."""
+def test_an_interrupted_run_keeps_only_its_rows():
+    """A run interrupted before its end returns its rows in an array of their own (not a
+    view of the whole run's record)."""
     run = simulate(BASE, controller=_py_twin(stop_at=120), chunk_steps=50,
                    on_interrupt="return")
     assert run.data.shape[0] == 119 and run.data.base is None
-    np.testing.assert_array_equal(run.data, simulate(BASE).data[:119])
+    np.testing.assert_array_equal(run.data, simulate(BASE, controller=_py_twin()).data[:119])
 
 
 def test_a_chunk_whose_on_chunk_is_interrupted_is_dropped():

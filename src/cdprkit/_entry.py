@@ -7,10 +7,15 @@ of the public API have already checked the type of every argument they pass (flo
 C-contiguous, the right shape, the robot's own constant arrays), so after the first call
 they can call the compiled function's native entry point directly, which only unboxes the arguments.
 
-The native entry does not check types: an argument of another dtype, layout or number of
-dimensions than the signature's would be read as if it had them. Use it only behind such
-checks, for arrays the kernel reads (a read-only input is read the same way) or writes (the
-caller's fresh outputs).
+The native entry unboxes each argument as its signature says and checks almost nothing: an
+array's item size is checked, but not its dtype, layout or flags (an int64 array in a float64
+slot is read as float64 bits, a strided array as if contiguous, an extra dimension writes past
+the array struct); scalars are converted (``PyObject_IsTrue`` for a boolean, ``int`` and
+``float`` for numbers; a ``none`` slot ignores its argument). So every argument must have
+the first call's type: arrays checked in Python (dtype, shape, C-contiguity; a read-only
+input the kernel only reads is read the same way), scalars converted (``bool(...)``,
+``int(...)``, ``float(...)``), outputs fresh. Once switched, a ``FastCall`` stays on the entry
+(a signature the dispatcher compiles later for another caller does not matter to it).
 """
 
 from __future__ import annotations
@@ -22,8 +27,8 @@ from typing import Any
 def entry(dispatcher: Any) -> Callable[..., Any] | None:
     """The native entry point of ``dispatcher``'s one compiled signature, or None when it
     has none yet or several (then the caller keeps calling the dispatcher)."""
-    overloads = dispatcher.overloads
-    if len(overloads) != 1:
+    overloads = getattr(dispatcher, "overloads", None)  # none under NUMBA_DISABLE_JIT
+    if overloads is None or len(overloads) != 1:
         return None
     return next(iter(overloads.values())).entry_point
 

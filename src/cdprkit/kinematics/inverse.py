@@ -58,8 +58,8 @@ class IKResult(NamedTuple):
 _tuple_new = tuple.__new__
 _empty = np.empty
 #: the one-pose kernel, called past its dispatcher once compiled (every argument's type is
-#: checked by :func:`ik`'s fast path: a float64 C-contiguous pose of the robot's shape, the
-#: robot's own constants, fresh outputs)
+#: fixed by :func:`ik`'s fast path: a float64 C-contiguous pose of the robot's shape, the
+#: robot's own constants, ``bool(check_bounds)``, fresh outputs)
 _IK_ONE = FastCall(F.ik_one)
 
 
@@ -212,7 +212,8 @@ def ik(robot: Robot, poses: object, *, check_bounds: bool = True) -> IKResult:
             U = _empty(c.u_shape)
             W = _empty(c.w_shape)
             MA = _empty(c.m)
-            if _IK_ONE.fn(c.code, c.point, q, c.K, check_bounds, L, U, W, MA) == 0:  # OK
+            st = _IK_ONE.fn(c.code, c.point, q, c.K, bool(check_bounds), L, U, W, MA)
+            if st == 0:  # OK
                 return _tuple_new(IKResult, (L, U, W, MA))
         else:
             res = _ik_batch_fast(c, q, check_bounds)

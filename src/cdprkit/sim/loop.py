@@ -939,7 +939,8 @@ def simulate(scenario: Scenario | dict[str, Any], *, robot: Robot | None = None,
         Force the compiled loop (needs a numba step) or the Python loop; default: compiled
         when the controller's (and the estimator's) step is a numba function.
     chunk_steps : int
-        Control periods per chunk (rows streamed to ``on_chunk(rows, first_row)``).
+        Control periods per chunk (rows streamed to ``on_chunk(rows, first_row)``; ``rows``
+        is a view of the run's record, copy what you keep and do not write into it).
     progress : callable(done, total), optional
         Called after every chunk with the periods simulated so far and the total.
     on_interrupt : {"raise", "return"}
