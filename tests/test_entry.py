@@ -82,6 +82,8 @@ def test_fk_strided_guess_takes_the_general_path() -> None:
     wide = np.repeat(np.array(r.home_pose, float), 2)
     strided = wide[::2]
     assert not strided.flags.c_contiguous
+    assert FW._fk_fast(r, L, strided, 100, 1e-10) is None  # refused by the fast path
+    assert FW._fk_fast(r, L, np.ascontiguousarray(strided), 100, 1e-10) is not None
     a = fk(r, L, strided)
     b = fk(r, L, np.ascontiguousarray(strided))
     np.testing.assert_array_equal(a.pose, b.pose)

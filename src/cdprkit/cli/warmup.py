@@ -66,16 +66,14 @@ def _groups(batch: bool) -> list[list[tuple[str, Any]]]:
 def _run_task(kind: str, arg: Any) -> str:
     """Run one task (short runs, a short run on the Python loop, a 2-variant batch, the
     linkage robot's open-loop simulation, IK/FK/tensions); returns its name."""
-    if kind == "simulate":
+    if kind in ("simulate", "python_loop"):
         from ..sim import simulate
 
-        simulate({"duration": 0.01, "control_rate": 500.0, **arg})
-        return f"simulate {arg['robot']} {arg['plant']['model']} {arg['controller']['type']}"
-    if kind == "python_loop":
-        from ..sim import simulate
-
-        simulate({"duration": 0.01, "control_rate": 500.0, **arg}, compiled=False)
-        return f"simulate {arg['robot']} {arg['plant']['model']} (the Python loop)"
+        python = kind == "python_loop"
+        simulate({"duration": 0.01, "control_rate": 500.0, **arg},
+                 compiled=False if python else None)
+        what = "(the Python loop)" if python else arg["controller"]["type"]
+        return f"simulate {arg['robot']} {arg['plant']['model']} {what}"
     if kind == "batch":
         from ..sim import simulate_batch
 
